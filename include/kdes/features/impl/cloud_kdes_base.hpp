@@ -146,18 +146,25 @@ void CloudKDESBase<PointInT, PointOutT, BaseT>::gatherRegion(std::size_t i, doub
     const int c0 = s % W, r0 = s / W;
     const int cmin = std::max(0, c0 - window_.before), cmax = std::min(W - 1, c0 + window_.after);
     const int rmin = std::max(0, r0 - window_.before), rmax = std::min(H - 1, r0 + window_.after);
-    for (int c = cmin; c <= cmax; ++c)
+    // Membership is sqrt(d2) < rad in double, as the reference (the boundary decides it).
+    // sqrt is correctly rounded, so d2 clearly below / above rad^2 (relative margin 1e-9,
+    // far wider than the rounding of rad^2 and of sqrt) decides without the square root;
+    // only d2 within the margin takes the exact test. NaN fails both comparisons and the
+    // exact test. Same membership as testing every point exactly.
+    const double r2_in = rad * rad * (1.0 - 1e-9), r2_out = rad * rad * (1.0 + 1e-9);
+    const double px = p0.x, py = p0.y, pz = p0.z;
+    for (int c = cmin; c <= cmax; ++c) {
+      const PointInT* col = &surf[static_cast<std::size_t>(c)];
       for (int r = rmin; r <= rmax; ++r) {
-        const int idx = r * W + c;
-        const PointInT& q = surf[idx];
-        // In double, as the reference (the boundary decides membership).
-        const double dx = double(q.x) - p0.x, dy = double(q.y) - p0.y, dz = double(q.z) - p0.z;
+        const PointInT& q = col[static_cast<std::size_t>(r) * W];
+        const double dx = double(q.x) - px, dy = double(q.y) - py, dz = double(q.z) - pz;
         const double d2 = dx * dx + dy * dy + dz * dz;
-        if (std::sqrt(d2) < rad) {  // false for NaN
-          region.push_back(idx);
+        if (d2 < r2_in || (!(d2 > r2_out) && std::sqrt(d2) < rad)) {  // false for NaN
+          region.push_back(r * W + c);
           sqr_dist.push_back(static_cast<float>(d2));
         }
       }
+    }
     return;
   }
   pcl::Indices idx;

@@ -6,6 +6,7 @@
 #include <limits>
 #include <vector>
 
+#include "kdes/core/window_moments.h"
 #include "kdes/features/depth_normals.h"
 
 namespace kdes {
@@ -53,75 +54,76 @@ void DepthNormalEstimation<PointInT, PointOutT>::computeFeature(PointCloudOut& o
     return inv_q > 0 ? std::nearbyint(static_cast<double>(z) * inv_q) / inv_q : static_cast<double>(z);
   };
   const std::size_t npix = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
-  std::vector<double> band_z(npix);
-  std::vector<float> xyz(3 * npix);
+  core::BandWindowGrid grid(W, H, half_window_);
   for (std::size_t k = 0; k < npix; ++k) {
     const PointInT& q = cloud[k];
-    band_z[k] = depthOf(q.z);
-    xyz[3 * k] = q.x, xyz[3 * k + 1] = q.y, xyz[3 * k + 2] = q.z;
+    grid.set(k, q.x, q.y, q.z, depthOf(q.z));
   }
-#pragma omp parallel for schedule(dynamic, 256) num_threads(threads) reduction(&& : all_ok)
-  for (int i = 0; i < n_out; ++i) {
-    PointOutT& out = output[i];
-    const int pix = idx[i];
-    const PointInT& c = cloud[pix];
-    bool ok = false;
-    if (std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z) && c.z > 0) {
-      const int r0 = pix / W, c0 = pix % W;
-      const double cz = band_z[static_cast<std::size_t>(pix)];
-      const double band = cz * depth_band_;
-      // One pass over the window: first and second moments of the band's points relative
-      // to the centre (small numbers, so the centred scatter below loses nothing).
-      double sx = 0, sy = 0, sz = 0, xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
-      int n = 0;
-      const int rmin = std::max(0, r0 - half_window_), rmax = std::min(H - 1, r0 + half_window_);
-      const int cmin = std::max(0, c0 - half_window_), cmax = std::min(W - 1, c0 + half_window_);
-      for (int r = rmin; r <= rmax; ++r) {
-        const double* bz = band_z.data() + static_cast<std::size_t>(r) * W;
-        const float* row = xyz.data() + 3 * static_cast<std::size_t>(r) * W;
-        for (int cc = cmin; cc <= cmax; ++cc) {
-          if (std::fabs(bz[cc] - cz) < band) {  // false for NaN
-            const float* q = row + 3 * cc;
-            const double dx = double(q[0]) - c.x, dy = double(q[1]) - c.y, dz = double(q[2]) - c.z;
-            sx += dx, sy += dy, sz += dz;
-            xx += dx * dx, xy += dx * dy, xz += dx * dz, yy += dy * dy, yz += dy * dz, zz += dz * dz;
-            ++n;
-          }
-        }
-      }
-      if (n >= min_neighbours_) {
-        const double mx = sx / n, my = sy / n, mz = sz / n;
-        xx -= n * mx * mx, xy -= n * mx * my, xz -= n * mx * mz;
-        yy -= n * my * my, yz -= n * my * mz, zz -= n * mz * mz;
-        Eigen::Matrix3d C;
-        C << xx, xy, xz, xy, yy, yz, xz, yz, zz;
-        // Closed-form 3 x 3 solver (Eigen's computeDirect, several times cheaper) when the
-        // smallest eigenvalue is well separated (gap > 1e-4 of the largest): then its
-        // eigenvector's error is about 1e-16 / 1e-4 relative, far below float rounding.
-        // Otherwise (lines, isotropic blobs: the normal is ill-conditioned) the iterative
-        // QR solver, as before.
-        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-        es.computeDirect(C);
-        {
-          const Eigen::Vector3d& e = es.eigenvalues();
-          if (es.info() != Eigen::Success || !(e[1] - e[0] > 1e-4 * std::fabs(e[2]))) es.compute(C);
-        }
-        Eigen::Vector3d nv = es.eigenvectors().col(0);
-        const double dd = nv.dot(Eigen::Vector3d(c.x, c.y, c.z));
-        const bool away = orientation_ == NormalOrientation::AwayFromSensor;
-        if ((away && dd < 0) || (!away && dd > 0)) nv = -nv;
-        const Eigen::Vector3d ev = es.eigenvalues();
-        const double sum = ev.sum();
-        out.normal_x = static_cast<float>(nv.x());
-        out.normal_y = static_cast<float>(nv.y());
-        out.normal_z = static_cast<float>(nv.z());
-        out.curvature = sum > 0 ? static_cast<float>(std::max(0.0, ev[0]) / sum) : 0.f;
-        ok = true;
+  // Output positions in groups of four: four consecutive pixels of one row (the usual
+  // case, every pixel in order) take one vectorised moments call (core/window_moments.h,
+  // bit-identical to one centre at a time), any other group one call per pixel.
+  const int n_groups = (n_out + 3) / 4;
+#pragma omp parallel for schedule(dynamic, 64) num_threads(threads) reduction(&& : all_ok)
+  for (int g = 0; g < n_groups; ++g) {
+    const int i0 = 4 * g, lanes = std::min(4, n_out - i0);
+    core::WindowMoments mom[4];
+    {
+      const int p0 = idx[i0];
+      bool run = lanes > 1 && p0 % W + lanes <= W;
+      for (int l = 1; run && l < lanes; ++l) run = idx[i0 + l] == p0 + l;
+      if (run) {
+        grid.moments(p0 / W, p0 % W, lanes, depth_band_, mom);
+      } else {
+        for (int l = 0; l < lanes; ++l) grid.moments(idx[i0 + l] / W, idx[i0 + l] % W, 1, depth_band_, mom + l);
       }
     }
-    if (!ok) {
-      out.normal_x = out.normal_y = out.normal_z = out.curvature = nan;
-      all_ok = false;
+    for (int l = 0; l < lanes; ++l) {
+      const int i = i0 + l;
+      PointOutT& out = output[i];
+      const int pix = idx[i];
+      const PointInT& c = cloud[pix];
+      bool ok = false;
+      if (std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z) && c.z > 0) {
+        // First and second moments of the band's points relative to the centre (small
+        // numbers, so the centred scatter below loses nothing).
+        const core::WindowMoments& m = mom[l];
+        const int n = m.n;
+        double xx = m.xx, xy = m.xy, xz = m.xz, yy = m.yy, yz = m.yz, zz = m.zz;
+        const double sx = m.sx, sy = m.sy, sz = m.sz;
+        if (n >= min_neighbours_) {
+          const double mx = sx / n, my = sy / n, mz = sz / n;
+          xx -= n * mx * mx, xy -= n * mx * my, xz -= n * mx * mz;
+          yy -= n * my * my, yz -= n * my * mz, zz -= n * mz * mz;
+          Eigen::Matrix3d C;
+          C << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+          // Closed-form 3 x 3 solver (Eigen's computeDirect, several times cheaper) when the
+          // smallest eigenvalue is well separated (gap > 1e-4 of the largest): then its
+          // eigenvector's error is about 1e-16 / 1e-4 relative, far below float rounding.
+          // Otherwise (lines, isotropic blobs: the normal is ill-conditioned) the iterative
+          // QR solver, as before.
+          Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+          es.computeDirect(C);
+          {
+            const Eigen::Vector3d& e = es.eigenvalues();
+            if (es.info() != Eigen::Success || !(e[1] - e[0] > 1e-4 * std::fabs(e[2]))) es.compute(C);
+          }
+          Eigen::Vector3d nv = es.eigenvectors().col(0);
+          const double dd = nv.dot(Eigen::Vector3d(c.x, c.y, c.z));
+          const bool away = orientation_ == NormalOrientation::AwayFromSensor;
+          if ((away && dd < 0) || (!away && dd > 0)) nv = -nv;
+          const Eigen::Vector3d ev = es.eigenvalues();
+          const double sum = ev.sum();
+          out.normal_x = static_cast<float>(nv.x());
+          out.normal_y = static_cast<float>(nv.y());
+          out.normal_z = static_cast<float>(nv.z());
+          out.curvature = sum > 0 ? static_cast<float>(std::max(0.0, ev[0]) / sum) : 0.f;
+          ok = true;
+        }
+      }
+      if (!ok) {
+        out.normal_x = out.normal_y = out.normal_z = out.curvature = nan;
+        all_ok = false;
+      }
     }
   }
   output.is_dense = all_ok;
