@@ -21,9 +21,11 @@ int main(int argc, char** argv) {
       "  kdes_train out/features --protocol instance-lso --combine --report out/report\n"
       "  kdes_train out/features --protocol category --trials 10 --json metrics.json\n"
       "  kdes_train out/features --label category --save-model model.h5   # train on every frame\n"
+      "  kdes_train out/features --protocol instance-lso --descriptors depth --combine --block-weights auto\n"
+      "  kdes_train out/features --descriptors depth --block-weights spin=2,depth-lbp=0.5 --save-model m.h5\n"
       "Protocols: instance-lso, instance-acf, category, category-subsampled, greedy.\n"
       "Exit codes: 0 ok, 1 usage, 2 input error.");
-  std::string dir, protocol, label, descriptors, report_dir, json_file, model_file, block_norm = "l2";
+  std::string dir, protocol, label, descriptors, report_dir, json_file, model_file, block_norm = "l2", block_weights;
   int trials = 10, threads = 0, max_categories = 0;
   std::uint64_t seed = 1;
   bool combine = false;
@@ -43,6 +45,9 @@ int main(int argc, char** argv) {
   app.add_option("--save-model", model_file, "train on every frame and save the recogniser here");
   app.add_option("--block-normalization", block_norm, "l2: scale each descriptor block to unit norm; none: plain")
       ->check(CLI::IsMember({"l2", "none"}))->capture_default_str();
+  app.add_option("--block-weights", block_weights,
+                 "combined descriptors: NAME=W,... multiplies each block after the block normalisation "
+                 "(unlisted blocks 1), or auto: chosen by cross-validation on the training frames (folds by video)");
   app.add_option("--threads", threads, "threads (0 = all cores)");
   if (int rc = app::parse(app, argc, argv); rc >= 0) return rc;
   auto err = [](const std::string& m) { std::cerr << "kdes_train: " << m << "\n"; };
@@ -85,6 +90,16 @@ int main(int argc, char** argv) {
 
   pipeline::ClassifierParams cp;
   cp.block_normalization = block_norm;
+  if (block_weights == "auto") {
+    cp.auto_block_weights = true;
+  } else if (!block_weights.empty()) {
+    try {
+      cp.block_weights = pipeline::parseBlockWeights(block_weights, chosen);
+    } catch (const std::exception& e) {
+      err(std::string("--block-weights: ") + e.what());
+      return app::kUsage;
+    }
+  }
   cp.seed = seed;
   cp.threads = threads;
   cp.linear.rand_seed = static_cast<unsigned>(seed);
@@ -141,8 +156,13 @@ int main(int argc, char** argv) {
       std::vector<std::string> used = chosen;
       if (chosen.size() > 1 && !combine)
         std::cerr << "kdes_train: several descriptors chosen; the saved model combines them (" << chosen.size() << " blocks)\n";
+      std::vector<int> groups;  // folds of --block-weights auto: the frames' videos
+      for (const auto& f : store.frames) groups.push_back(f.video);
       pipeline::ObjectClassifier clf(cp);
-      clf.fit(X, used, y);
+      clf.fit(X, used, y, groups);
+      if (used.size() > 1)
+        std::cerr << "kdes_train: block weights of the model: " << pipeline::formatBlockWeights(clf.blockWeights())
+                  << (cp.auto_block_weights ? " (chosen by cross-validation on the training frames)" : "") << "\n";
       const pipeline::PipelineConfig config = pipeline::configFromJson(store.config.at("config"));
       std::vector<pipeline::DescriptorType> types;
       for (const auto& d : used) types.push_back(pipeline::parseDescriptorName(d));
@@ -151,6 +171,7 @@ int main(int argc, char** argv) {
       pipeline::Codebooks books = pipeline::loadCodebooks(books_archive, types, config);
       nlohmann::json training = {{"frames", store.size()}, {"features", fs::absolute(store_path).string()},
                                  {"label", lab}, {"descriptors", used}, {"block_normalization", block_norm},
+                                 {"block_weights", clf.blockWeights()}, {"auto_block_weights", cp.auto_block_weights},
                                  {"seed", seed}, {"kdes_version", app::versionString()}, {"classes", clf.classes()}};
       if (!protocol.empty()) training["evaluated_with"] = protocol;
       pipeline::Recognizer rec(config, types, std::move(books), std::move(clf), lab, training);

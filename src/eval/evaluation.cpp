@@ -56,10 +56,15 @@ MethodResult runMethod(const pipeline::FeatureStore& store, const std::vector<st
   std::map<int, std::vector<double>> by_n;
   for (const Split& s : splits) {
     std::vector<std::string> ytr, yte;
-    for (int i : s.train) ytr.push_back(labelOf(store.frames[i], label));
+    std::vector<int> groups;  // folds of the automatic block weights: the training frames' videos
+    for (int i : s.train) {
+      ytr.push_back(labelOf(store.frames[i], label));
+      groups.push_back(store.frames[i].video);
+    }
     for (int i : s.test) yte.push_back(labelOf(store.frames[i], label));
     pipeline::ObjectClassifier clf(params);
-    clf.fit(columns(store, descs, s.train), descs, ytr);
+    clf.fit(columns(store, descs, s.train), descs, ytr, groups);
+    if (descs.size() > 1) r.block_weights.push_back(clf.blockWeights());
     for (const auto& n : clf.notes())
       if (std::find(r.notes.begin(), r.notes.end(), n) == r.notes.end() && r.notes.size() < 20) r.notes.push_back(n);
     const auto pred = clf.predict(columns(store, descs, s.test));
@@ -115,6 +120,8 @@ EvaluationReport evaluate(const pipeline::FeatureStore& store, const EvaluationO
     if (opt.combine && descs.size() > 1) {
       rep.results.push_back(runMethod(store, descs, rep.splits, rep.label, classes, opt.classifier));
       log("  " + rep.results.back().name + ": " + pctSd(rep.results.back().summary) + " %");
+      for (std::size_t i = 0; i < rep.results.back().block_weights.size(); ++i)
+        log("    block weights, " + rep.splits[i].name + ": " + pipeline::formatBlockWeights(rep.results.back().block_weights[i]));
     }
   } else {
     std::vector<std::string> chosen, left = descs;
@@ -166,6 +173,7 @@ nlohmann::json toJson(const EvaluationReport& r) {
     for (std::size_t i = 0; i < m.curve_n.size(); ++i)
       jm["curve"].push_back({{"num_categories", m.curve_n[i]}, {"mean", m.curve[i].mean}, {"sd", m.curve[i].sd}});
     if (!m.notes.empty()) jm["notes"] = m.notes;
+    for (const auto& w : m.block_weights) jm["block_weights"].push_back(w);
     j["results"].push_back(jm);
   }
   if (!r.greedy_order.empty()) {
@@ -190,6 +198,9 @@ std::string summaryTable(const EvaluationReport& r) {
   for (const auto& m : r.results) {
     std::snprintf(buf, sizeof buf, "  %-*s  %s\n", static_cast<int>(w), m.name.c_str(), pctSd(m.summary).c_str());
     os << buf;
+    if (!m.block_weights.empty())
+      os << "    block weights" << (m.block_weights.size() > 1 ? " (first split)" : "") << ": "
+         << pipeline::formatBlockWeights(m.block_weights.front()) << "\n";
   }
   return os.str();
 }
@@ -215,6 +226,18 @@ std::vector<std::string> writeReport(const EvaluationReport& r, const std::strin
     md << "| " << m.name << " | " << pctSd(m.summary) << " | " << per << " |\n";
   }
   md << "\n";
+  bool any_weights = false;
+  for (const auto& m : r.results) any_weights = any_weights || !m.block_weights.empty();
+  if (any_weights) {
+    md << "Block weights of the combinations (after the block normalisation; given, or chosen by "
+          "cross-validation on each split's training frames only, folds by video):\n\n"
+          "| descriptors | split | block weights |\n|---|---|---|\n";
+    for (const auto& m : r.results)
+      for (std::size_t i = 0; i < m.block_weights.size() && i < 12; ++i)
+        md << "| " << m.name << " | " << (i < r.splits.size() ? r.splits[i].name : std::to_string(i + 1)) << " | "
+           << pipeline::formatBlockWeights(m.block_weights[i]) << " |\n";
+    md << "\n";
+  }
   if (!r.greedy_order.empty()) {
     md << "## Greedy forward selection\n\n| step | added | accuracy (%) |\n|---|---|---|\n";
     for (std::size_t i = 0; i < r.greedy_order.size(); ++i)

@@ -1,17 +1,97 @@
 #include "kdes/pipeline/classifier.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <sstream>
 #include <stdexcept>
 
+#include "kdes/core/sampling.h"
 #include "kdes/io/dataset.h"
 #include "kdes/learning/serialization.h"
 #include "kdes/pooling/emk.h"
 
 namespace kdes::pipeline {
 
+namespace {
+
+std::string number(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+void checkWeight(const std::string& what, double w) {
+  if (!std::isfinite(w) || w <= 0)
+    throw std::invalid_argument("block weight " + what + " must be a finite number > 0, got " + number(w));
+}
+
+FeatureSet pick(const FeatureSet& X, const std::vector<std::string>& names, const std::vector<int>& idx) {
+  FeatureSet out;
+  for (const auto& n : names) {
+    const Eigen::MatrixXf& m = X.at(n);
+    Eigen::MatrixXf c(m.rows(), static_cast<Eigen::Index>(idx.size()));
+    for (std::size_t k = 0; k < idx.size(); ++k) c.col(static_cast<Eigen::Index>(k)) = m.col(idx[k]);
+    out[n] = std::move(c);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::map<std::string, double> parseBlockWeights(const std::string& text, const std::vector<std::string>& allowed) {
+  auto trim = [](std::string s) {
+    const auto b = s.find_first_not_of(" \t"), e = s.find_last_not_of(" \t");
+    return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
+  };
+  std::map<std::string, double> out;
+  std::stringstream ss(text);
+  std::string item;
+  bool any = false;
+  while (std::getline(ss, item, ',')) {
+    any = true;
+    const auto eq = item.find('=');
+    if (eq == std::string::npos)
+      throw std::invalid_argument("block weights: \"" + trim(item) + "\" is not NAME=WEIGHT (e.g. spin=2)");
+    const std::string name = trim(item.substr(0, eq)), value = trim(item.substr(eq + 1));
+    if (name.empty()) throw std::invalid_argument("block weights: \"" + trim(item) + "\" has no descriptor name");
+    if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      throw std::invalid_argument("block weights: \"" + name + "\" is not one of the descriptors used (" + list + ")");
+    }
+    double w = 0;
+    std::size_t used = 0;
+    try {
+      w = std::stod(value, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (value.empty() || used != value.size())
+      throw std::invalid_argument("block weights: the weight of " + name + " (\"" + value + "\") is not a number");
+    checkWeight("of " + name, w);
+    if (!out.emplace(name, w).second) throw std::invalid_argument("block weights: " + name + " is given twice");
+  }
+  if (!any || out.empty()) throw std::invalid_argument("block weights: empty list (expected e.g. spin=2,depth-lbp=0.5 or auto)");
+  return out;
+}
+
+std::string formatBlockWeights(const std::map<std::string, double>& weights) {
+  std::string s;
+  for (const auto& [n, w] : weights) s += (s.empty() ? "" : ",") + n + "=" + number(w);
+  return s;
+}
+
 ObjectClassifier::ObjectClassifier(ClassifierParams params) : params_(std::move(params)) {
   if (params_.block_normalization != "l2" && params_.block_normalization != "none")
     throw std::invalid_argument("block normalization must be \"l2\" or \"none\", got \"" + params_.block_normalization + "\"");
+  for (const auto& [n, w] : params_.block_weights) checkWeight("of " + n, w);
+  if (params_.auto_block_weights) {
+    if (params_.block_weight_grid.empty()) throw std::invalid_argument("block weights: the automatic choice needs a grid");
+    for (double w : params_.block_weight_grid) checkWeight("grid value", w);
+    if (params_.block_weight_passes < 1) throw std::invalid_argument("block weights: at least one pass");
+  }
 }
 
 Eigen::MatrixXf ObjectClassifier::design(const FeatureSet& X) const {
@@ -25,7 +105,8 @@ Eigen::MatrixXf ObjectClassifier::design(const FeatureSet& X) const {
   }
   Eigen::MatrixXf D(rows, n);
   long r = 0;
-  const bool normalize = descriptors_.size() > 1 && params_.block_normalization == "l2";
+  const bool several = descriptors_.size() > 1;
+  const bool normalize = several && params_.block_normalization == "l2";
   for (const auto& d : descriptors_) {
     const Eigen::MatrixXf& B = X.at(d);
     Eigen::MatrixXf T = d == "covariance" ? scalers_.at(d).transform(B) : pooling::powerTransform(B, params_.power);
@@ -34,6 +115,10 @@ Eigen::MatrixXf ObjectClassifier::design(const FeatureSet& X) const {
         const float norm = T.col(j).norm();
         if (norm > 0) T.col(j) /= norm;
       }
+    if (several) {
+      const auto w = weights_.find(d);
+      if (w != weights_.end() && w->second != 1.0) T *= static_cast<float>(w->second);
+    }
     D.middleRows(r, T.rows()) = T;
     r += T.rows();
   }
@@ -41,10 +126,119 @@ Eigen::MatrixXf ObjectClassifier::design(const FeatureSet& X) const {
 }
 
 void ObjectClassifier::fit(const FeatureSet& X, const std::vector<std::string>& descriptors,
-                           const std::vector<std::string>& labels) {
+                           const std::vector<std::string>& labels, const std::vector<int>& groups) {
   if (descriptors.empty()) throw std::invalid_argument("classifier: no descriptors");
+  if (!groups.empty() && groups.size() != labels.size())
+    throw std::invalid_argument("classifier: " + std::to_string(groups.size()) + " groups for " +
+                                std::to_string(labels.size()) + " labels");
+  for (const auto& d : descriptors)
+    if (!X.count(d)) throw std::invalid_argument("classifier: features of descriptor " + d + " are missing");
   descriptors_ = descriptors;
   notes_.clear();
+  classes_.clear();
+  weights_.clear();
+  for (const auto& d : descriptors_) {
+    const auto w = params_.block_weights.find(d);
+    weights_[d] = descriptors_.size() > 1 && w != params_.block_weights.end() ? w->second : 1.0;
+  }
+  if (params_.auto_block_weights && descriptors_.size() > 1) weights_ = chooseWeights(X, labels, groups);
+  fitWithWeights(X, labels);
+}
+
+std::map<std::string, double> ObjectClassifier::chooseWeights(const FeatureSet& X, const std::vector<std::string>& labels,
+                                                              const std::vector<int>& groups) {
+  const int n = static_cast<int>(labels.size());
+  // Folds: one per group value (validation = that group), or a seeded 2-fold split.
+  std::vector<std::vector<int>> val;
+  std::string how;
+  std::set<int> distinct(groups.begin(), groups.end());
+  if (groups.size() == labels.size() && distinct.size() >= 2) {
+    for (int g : distinct) {
+      val.emplace_back();
+      for (int i = 0; i < n; ++i)
+        if (groups[i] == g) val.back().push_back(i);
+    }
+    how = std::to_string(distinct.size()) + " folds by group (video)";
+  } else {
+    std::vector<int> perm(n);
+    for (int i = 0; i < n; ++i) perm[i] = i;
+    core::SeededRng rng(core::deriveSeed(params_.seed, 0x77e1));
+    for (int i = n - 1; i > 0; --i) std::swap(perm[i], perm[static_cast<int>(rng.below(static_cast<std::uint64_t>(i) + 1))]);
+    val.assign(2, {});
+    for (int i = 0; i < n; ++i) val[i % 2].push_back(perm[i]);
+    for (auto& v : val) std::sort(v.begin(), v.end());
+    how = "a seeded 2-fold split";
+  }
+  struct Fold {
+    FeatureSet Xtr, Xva;
+    std::vector<std::string> ytr, yva;
+  };
+  std::vector<Fold> folds;
+  for (const auto& v : val) {
+    std::vector<char> in_val(n, 0);
+    for (int i : v) in_val[i] = 1;
+    std::vector<int> tr;
+    for (int i = 0; i < n; ++i)
+      if (!in_val[i]) tr.push_back(i);
+    Fold f;
+    for (int i : tr) f.ytr.push_back(labels[i]);
+    for (int i : v) f.yva.push_back(labels[i]);
+    if (v.empty() || std::set<std::string>(f.ytr.begin(), f.ytr.end()).size() < 2) continue;
+    f.Xtr = pick(X, descriptors_, tr);
+    f.Xva = pick(X, descriptors_, v);
+    folds.push_back(std::move(f));
+  }
+  std::map<std::string, double> w = weights_;
+  if (folds.empty()) {
+    notes_.push_back("block weights: no usable validation fold in the training frames; kept " + formatBlockWeights(w));
+    return w;
+  }
+  std::map<std::map<std::string, double>, long> cache;
+  long total = 0;
+  for (const auto& f : folds) total += static_cast<long>(f.yva.size());
+  auto correct = [&](const std::map<std::string, double>& cand) {
+    const auto it = cache.find(cand);
+    if (it != cache.end()) return it->second;
+    ClassifierParams p = params_;
+    p.auto_block_weights = false;
+    p.block_weights = cand;
+    long c = 0;
+    for (const auto& f : folds) {
+      ObjectClassifier inner(p);
+      inner.fit(f.Xtr, descriptors_, f.ytr);
+      const auto pred = inner.predict(f.Xva);
+      for (std::size_t i = 0; i < pred.size(); ++i) c += pred[i] == f.yva[i];
+    }
+    cache.emplace(cand, c);
+    return c;
+  };
+  long best = correct(w);
+  const long start = best;
+  for (int pass = 0; pass < params_.block_weight_passes; ++pass) {
+    bool changed = false;
+    for (const auto& d : descriptors_) {
+      for (double g : params_.block_weight_grid) {
+        if (g == w.at(d)) continue;
+        auto cand = w;
+        cand[d] = g;
+        const long c = correct(cand);
+        if (c > best) {
+          best = c;
+          w = cand;
+          changed = true;
+        }
+      }
+    }
+    if (!changed) break;
+  }
+  char acc[64];
+  std::snprintf(acc, sizeof acc, "%.1f %% (start %.1f %%)", 100.0 * best / total, 100.0 * start / total);
+  notes_.push_back("block weights chosen by cross-validation on the training frames (" + how + ", " +
+                   std::to_string(cache.size()) + " candidates): " + formatBlockWeights(w) + ", validation accuracy " + acc);
+  return w;
+}
+
+void ObjectClassifier::fitWithWeights(const FeatureSet& X, const std::vector<std::string>& labels) {
   classes_ = labels;
   std::sort(classes_.begin(), classes_.end(), io::naturalLess);
   classes_.erase(std::unique(classes_.begin(), classes_.end()), classes_.end());
@@ -118,7 +312,12 @@ std::vector<std::string> ObjectClassifier::predict(const FeatureSet& X) const {
 void ObjectClassifier::save(io::ModelArchive& a, const std::string& g) const {
   a.putStrings(g + "/descriptors", descriptors_);
   a.putStrings(g + "/classes", classes_);
-  a.putJson(g + "/params", {{"power", params_.power}, {"block_normalization", params_.block_normalization}});
+  nlohmann::json weights = nlohmann::json::object();
+  for (const auto& [d, w] : weights_) weights[d] = w;
+  a.putJson(g + "/params", {{"power", params_.power},
+                            {"block_normalization", params_.block_normalization},
+                            {"block_weights", weights},
+                            {"auto_block_weights", params_.auto_block_weights}});
   for (const auto& [d, s] : scalers_) learning::saveFeatureScaler(a, g + "/scaler/" + d, s);
   if (usesKernel()) learning::saveKernelSVM(a, g + "/svm", kernel_);
   else learning::saveLinearSVM(a, g + "/svm", linear_);
@@ -129,9 +328,25 @@ ObjectClassifier ObjectClassifier::load(const io::ModelArchive& a, const std::st
   const auto j = a.getJson(g + "/params");
   p.power = j.at("power").get<double>();
   p.block_normalization = j.at("block_normalization").get<std::string>();
+  // Model files written before block weights have no key: every weight is 1.
+  if (j.contains("block_weights")) {
+    try {
+      p.block_weights = j.at("block_weights").get<std::map<std::string, double>>();
+      for (const auto& [d, w] : p.block_weights) checkWeight("of " + d, w);
+    } catch (const std::exception& e) {
+      throw io::ModelFileError(io::ModelFileError::Kind::BadContent, a.source(),
+                               g + "/params: bad block_weights: " + e.what());
+    }
+  }
+  if (j.contains("auto_block_weights") && j.at("auto_block_weights").is_boolean())
+    p.auto_block_weights = j.at("auto_block_weights").get<bool>();
   ObjectClassifier c(p);
   c.descriptors_ = a.getStrings(g + "/descriptors");
   c.classes_ = a.getStrings(g + "/classes");
+  for (const auto& d : c.descriptors_) {
+    const auto w = p.block_weights.find(d);
+    c.weights_[d] = c.descriptors_.size() > 1 && w != p.block_weights.end() ? w->second : 1.0;
+  }
   for (const auto& d : c.descriptors_)
     if (d == "covariance") c.scalers_.emplace(d, learning::loadFeatureScaler(a, g + "/scaler/" + d));
   if (c.usesKernel()) c.kernel_ = learning::loadKernelSVM(a, g + "/svm");

@@ -7,6 +7,7 @@
 // nothing; at each step add the descriptor whose addition gives the best mean accuracy
 // of the combination under the base protocol (instance-lso for --label instance,
 // category otherwise); report the curve.
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -38,6 +39,9 @@ struct MethodResult {
   std::vector<int> curve_n;
   std::vector<MeanSd> curve;
   std::vector<std::string> notes;
+  /// Several descriptors: the block weights used in each split (given, or chosen by
+  /// cross-validation on that split's training frames, folds by video).
+  std::vector<std::map<std::string, double>> block_weights;
 };
 
 struct EvaluationReport {

@@ -8,7 +8,20 @@
 //   several descriptors  each block transformed as above (EMK: power; covariance:
 //                        standardised), then each block scaled to unit L2 norm per frame
 //                        (block_normalization "l2", default) or left as is ("none", the
-//                        package's plain concatenation), concatenated, linear SVM.
+//                        package's plain concatenation), then each block multiplied by
+//                        its weight (block_weights, default 1), concatenated, linear SVM.
+//
+// Block weights. A block's weight w scales its share of the linear kernel by w^2: with
+// unit-norm blocks, x . x' = sum_b w_b^2 cos(x_b, x'_b). Weights apply only when several
+// descriptors are combined. They are given (block_weights), or chosen automatically
+// (auto_block_weights) by cross-validation on the TRAINING frames only: the training
+// frames are split into folds by `groups` (kdes_train: the video number, so instance-lso
+// trains on video 1 and validates on video 4, then the reverse); without at least two
+// groups, a seeded 2-fold split. Starting from the given weights (default 1), coordinate
+// descent over the blocks in order: each block tries every value of block_weight_grid
+// and keeps the one with the most correct validation frames over all folds (a tie keeps
+// the current value, then the earlier grid value); passes repeat until nothing changes
+// (at most block_weight_passes). Deterministic; the chosen weights are stored in the model.
 // Scores: linear SVM decision values per class; RBF SVM the fraction of pairwise votes.
 #include <Eigen/Core>
 #include <map>
@@ -32,6 +45,12 @@ struct ClassifierParams {
   int folds = 5;
   std::uint64_t seed = 1;
   int threads = 0;
+  /// Weight of each block by descriptor name after the block normalisation (several
+  /// descriptors only); a descriptor not listed has weight 1. Values must be finite and > 0.
+  std::map<std::string, double> block_weights;
+  bool auto_block_weights = false;                  ///< choose them by cross-validation (see above)
+  std::vector<double> block_weight_grid{0.5, 1, 2};  ///< candidate weights per block
+  int block_weight_passes = 2;                      ///< coordinate-descent passes at most
 };
 
 /// Feature matrices by descriptor name, dim x N (one column per frame).
@@ -41,8 +60,11 @@ class ObjectClassifier {
  public:
   explicit ObjectClassifier(ClassifierParams params = {});
 
-  /// `descriptors`: names of the blocks to use (all must be in `X`); labels: class names.
-  void fit(const FeatureSet& X, const std::vector<std::string>& descriptors, const std::vector<std::string>& labels);
+  /// `descriptors`: names of the blocks to use (all must be in `X`); labels: class names;
+  /// groups (optional, one per frame, e.g. the video number): the folds of the automatic
+  /// block-weight choice.
+  void fit(const FeatureSet& X, const std::vector<std::string>& descriptors, const std::vector<std::string>& labels,
+           const std::vector<int>& groups = {});
   bool isFitted() const { return !classes_.empty(); }
 
   const std::vector<std::string>& classes() const { return classes_; }
@@ -50,8 +72,14 @@ class ObjectClassifier {
   /// classes() x N scores; larger is more likely.
   Eigen::MatrixXd scores(const FeatureSet& X) const;
   std::vector<std::string> predict(const FeatureSet& X) const;
-  /// Training diagnostics: convergence warnings, chosen C/gamma.
+  /// Training diagnostics: convergence warnings, chosen C/gamma, chosen block weights.
   const std::vector<std::string>& notes() const { return notes_; }
+  /// The weight of every block used (1 for a single descriptor): given or chosen by fit().
+  const std::map<std::string, double>& blockWeights() const { return weights_; }
+  /// The matrix the SVM sees (one column per frame): per block the power transform (EMK)
+  /// or standardisation (covariance), the block normalisation and the block weight,
+  /// blocks stacked in descriptors() order. Needs a fitted classifier.
+  Eigen::MatrixXf designMatrix(const FeatureSet& X) const { return design(X); }
 
   void save(io::ModelArchive& archive, const std::string& group) const;
   static ObjectClassifier load(const io::ModelArchive& archive, const std::string& group);
@@ -59,6 +87,9 @@ class ObjectClassifier {
  private:
   bool usesKernel() const { return descriptors_.size() == 1 && descriptors_[0] == "covariance"; }
   Eigen::MatrixXf design(const FeatureSet& X) const;  ///< the transformed, concatenated matrix
+  void fitWithWeights(const FeatureSet& X, const std::vector<std::string>& labels);
+  std::map<std::string, double> chooseWeights(const FeatureSet& X, const std::vector<std::string>& labels,
+                                              const std::vector<int>& groups);
 
   ClassifierParams params_;
   std::vector<std::string> descriptors_, classes_;
@@ -66,6 +97,14 @@ class ObjectClassifier {
   learning::LinearSVM linear_;
   learning::KernelSVM kernel_;
   std::vector<std::string> notes_;
+  std::map<std::string, double> weights_;  ///< per descriptor used
 };
+
+/// Parses "spin=2,depth-lbp=0.5" into a weight map; each name must be one of `allowed`
+/// (when not empty) and each value a finite number > 0. Throws std::invalid_argument
+/// naming the bad item.
+std::map<std::string, double> parseBlockWeights(const std::string& text, const std::vector<std::string>& allowed = {});
+/// "depth-gradient=1,spin=2" (the inverse of parseBlockWeights, shortest round-trip numbers).
+std::string formatBlockWeights(const std::map<std::string, double>& weights);
 
 }  // namespace kdes::pipeline
