@@ -12,18 +12,22 @@ namespace kdes::io {
 namespace fs = std::filesystem;
 
 void writeFileAtomically(const std::string& path, const std::string& bytes) {
+  writeFileAtomically(path, bytes.data(), bytes.size());
+}
+
+void writeFileAtomically(const std::string& path, const char* data, std::size_t size) {
   const fs::path target(path);
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   std::string tmpl = (dir / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
   const int fd = ::mkstemp(tmpl.data());
   if (fd < 0) throw std::runtime_error(path + ": cannot create a temporary file: " + std::strerror(errno));
-  const char* p = bytes.data();
-  std::size_t left = bytes.size();
+  const char* p = data;
+  std::size_t left = size;
   while (left > 0) {
     const ssize_t n = ::write(fd, p, left);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
-      const std::string why = std::strerror(errno);
+      const std::string why = n < 0 ? std::strerror(errno) : "no bytes written";
       ::close(fd);
       ::unlink(tmpl.c_str());
       throw std::runtime_error(path + ": write failed: " + why);
@@ -31,8 +35,11 @@ void writeFileAtomically(const std::string& path, const std::string& bytes) {
     p += n;
     left -= static_cast<std::size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    const std::string why = std::strerror(errno);
+  const int synced = ::fsync(fd);
+  const int sync_errno = errno;
+  const int closed = ::close(fd);
+  if (synced != 0 || closed != 0) {
+    const std::string why = std::strerror(synced != 0 ? sync_errno : errno);
     ::unlink(tmpl.c_str());
     throw std::runtime_error(path + ": cannot flush to disk: " + why);
   }
@@ -41,6 +48,12 @@ void writeFileAtomically(const std::string& path, const std::string& bytes) {
     const std::string why = std::strerror(errno);
     ::unlink(tmpl.c_str());
     throw std::runtime_error(path + ": cannot rename the temporary file into place: " + why);
+  }
+  // Best effort: make the rename durable (it is atomic already).
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
   }
 }
 

@@ -14,6 +14,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "kdes/io/atomic_file.h"
 #include "kdes/version.h"
 
 static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__,
@@ -144,12 +145,12 @@ std::uint64_t elementCount(const std::vector<std::uint64_t>& shape) {
 }
 
 void writeEntry(H5::Group& parent, const std::string& leaf, const std::string& name,
-                const ModelArchive::Entry& e) {
+                const ModelArchive::Entry& e, const H5::DSetCreatPropList& dcpl) {
   using EK = ModelArchive::EntryKind;
   H5::DataSet ds;
   if (e.kind == EK::String || e.kind == EK::Json) {
     H5::StrType t = fixedStringType(e.text.size());
-    ds = parent.createDataSet(leaf, t, H5::DataSpace(H5S_SCALAR));
+    ds = parent.createDataSet(leaf, t, H5::DataSpace(H5S_SCALAR), dcpl);
     std::vector<char> buf(t.getSize(), '\0');
     std::copy(e.text.begin(), e.text.end(), buf.begin());
     ds.write(buf.data(), t);
@@ -158,19 +159,77 @@ void writeEntry(H5::Group& parent, const std::string& leaf, const std::string& n
     H5::DataSpace space(static_cast<int>(dims.size()), dims.data());
     const bool any = elementCount(e.shape) > 0;
     if (e.kind == EK::MatrixF32) {
-      ds = parent.createDataSet(leaf, H5::PredType::IEEE_F32LE, space);
+      ds = parent.createDataSet(leaf, H5::PredType::IEEE_F32LE, space, dcpl);
       if (any) ds.write(e.f32.data(), H5::PredType::NATIVE_FLOAT);
     } else if (e.kind == EK::MatrixF64) {
-      ds = parent.createDataSet(leaf, H5::PredType::IEEE_F64LE, space);
+      ds = parent.createDataSet(leaf, H5::PredType::IEEE_F64LE, space, dcpl);
       if (any) ds.write(e.f64.data(), H5::PredType::NATIVE_DOUBLE);
     } else {
-      ds = parent.createDataSet(leaf, H5::PredType::STD_I32LE, space);
+      ds = parent.createDataSet(leaf, H5::PredType::STD_I32LE, space, dcpl);
       if (any) ds.write(e.i32.data(), H5::PredType::NATIVE_INT32);
     }
   }
   writeStringAttr(ds, "kind", ModelArchive::kindName(e.kind));
   writeScalarAttr(ds, "fnv1a64", H5::PredType::STD_U64LE, H5::PredType::NATIVE_UINT64,
                   ModelArchive::entryChecksum(name, e));
+}
+
+
+// ---- In-memory file images ----
+// Bob Jenkins' lookup3 hash (hashlittle, public domain), byte-wise: HDF5's metadata
+// checksum (H5_checksum_metadata = lookup3 with initial value 0).
+std::uint32_t rotl32(std::uint32_t x, int k) { return (x << k) | (x >> (32 - k)); }
+std::uint32_t lookup3(const unsigned char* k, std::size_t length) {
+  std::uint32_t a, b, c;
+  a = b = c = 0xdeadbeefu + static_cast<std::uint32_t>(length);
+  auto word = [](const unsigned char* p) {
+    return std::uint32_t(p[0]) | (std::uint32_t(p[1]) << 8) | (std::uint32_t(p[2]) << 16) |
+           (std::uint32_t(p[3]) << 24);
+  };
+  while (length > 12) {
+    a += word(k);
+    b += word(k + 4);
+    c += word(k + 8);
+    a -= c; a ^= rotl32(c, 4);  c += b;
+    b -= a; b ^= rotl32(a, 6);  a += c;
+    c -= b; c ^= rotl32(b, 8);  b += a;
+    a -= c; a ^= rotl32(c, 16); c += b;
+    b -= a; b ^= rotl32(a, 19); a += c;
+    c -= b; c ^= rotl32(b, 4);  b += a;
+    length -= 12;
+    k += 12;
+  }
+  if (length == 0) return c;
+  unsigned char tail[12] = {};  // the remaining bytes, zero-padded (same sums as the switch)
+  std::memcpy(tail, k, length);
+  a += word(tail);
+  b += word(tail + 4);
+  c += word(tail + 8);
+  c ^= b; c -= rotl32(b, 14);
+  a ^= c; a -= rotl32(c, 11);
+  b ^= a; b -= rotl32(a, 25);
+  c ^= b; c -= rotl32(b, 16);
+  a ^= c; a -= rotl32(c, 4);
+  b ^= a; b -= rotl32(a, 14);
+  c ^= b; c -= rotl32(b, 24);
+  return c;
+}
+
+// H5Fget_file_image (libhdf5 1.10.8) clears the superblock's status flags ("file open
+// for writing") in the copy it returns but leaves the superblock checksum computed with
+// the flags set, so the image fails "incorrect metadata checksum" when opened. Superblock
+// versions 2 and 3 end with a lookup3 checksum of the bytes before it: signature (8),
+// version, size of offsets, size of lengths, flags (1 each), 4 addresses; recompute it.
+void fixSuperblockChecksum(std::vector<char>& image) {
+  auto* u = reinterpret_cast<unsigned char*>(image.data());
+  static const unsigned char sig[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+  if (image.size() < 12 || std::memcmp(u, sig, 8) != 0)
+    throw H5::FileIException("ModelArchive::save", "file image has no HDF5 superblock at offset 0");
+  if (u[8] < 2) return;  // versions 0 and 1 have no checksum
+  const std::size_t body = 12 + 4 * static_cast<std::size_t>(u[9]);
+  if (image.size() < body + 4) throw H5::FileIException("ModelArchive::save", "file image is truncated");
+  const std::uint32_t sum = lookup3(u, body);
+  for (int i = 0; i < 4; ++i) u[body + i] = static_cast<unsigned char>(sum >> (8 * i));
 }
 
 }  // namespace
@@ -405,73 +464,87 @@ double ModelArchive::getScalar(const std::string& name) const {
 void ModelArchive::save(const std::string& path) const {
   const fs::path target(path);
   if (target.filename().empty()) throw ModelFileError(Kind::Io, path, "not a file name");
-  fs::path dir = target.parent_path();
-  if (dir.empty()) dir = ".";
-  static std::atomic<unsigned> counter{0};
-  const fs::path tmp = dir / ("." + target.filename().string() + ".tmp-" +
-                              std::to_string(::getpid()) + "-" + std::to_string(counter++));
-  auto cleanup = [&] {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-  };
+  // The whole file is built in memory by HDF5's core driver (no backing store), then
+  // written with one atomic write (temporary, fsync, rename). libhdf5 1.10 does not
+  // survive a failed write() on a real file: closing the handles after EFBIG/ENOSPC
+  // segfaults in H5F__close (docs/reliability.md), so HDF5 never touches the disk here
+  // and a full disk is an ordinary write error of writeFileAtomically.
+  std::vector<char> image;
   {
     std::lock_guard<std::mutex> lock(hdf5Mutex());
     silenceHdf5();
     try {
+      std::uint64_t payload = 0;
+      for (const auto& kv : entries_)
+        payload += kv.second.f32.size() * 4 + kv.second.f64.size() * 8 + kv.second.i32.size() * 4 +
+                   kv.second.text.size() + 512;
       H5::FileAccPropList fapl;
       // Object headers v2 (HDF5 >= 1.8 readers) carry metadata checksums.
       fapl.setLibverBounds(H5F_LIBVER_V18, H5F_LIBVER_LATEST);
-      H5::H5File file(tmp.string(), H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, fapl);
-      H5::Group root = file.openGroup("/");
-      writeStringAttr(root, "format", kFormatName);
-      writeScalarAttr(root, "format_version", H5::PredType::STD_I32LE, H5::PredType::NATIVE_INT32,
-                      static_cast<std::int32_t>(kFormatVersion));
-      writeStringAttr(root, "writer", std::string("kdes ") + KDES_VERSION_STRING);
-      writeScalarAttr(root, "entry_count", H5::PredType::STD_U64LE, H5::PredType::NATIVE_UINT64,
-                      static_cast<std::uint64_t>(entries_.size()));
-      writeScalarAttr(root, "checksum", H5::PredType::STD_U64LE, H5::PredType::NATIVE_UINT64,
-                      rootChecksum());
-      std::map<std::string, H5::Group> groups;
-      for (const auto& [name, e] : entries_) {
-        const auto parts = splitName(name);
-        H5::Group parent = root;
-        std::string prefix;
-        for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
-          prefix += (i ? "/" : "") + parts[i];
-          auto it = groups.find(prefix);
-          if (it == groups.end()) it = groups.emplace(prefix, parent.createGroup(parts[i])).first;
-          parent = it->second;
+      // Grow the memory image in steps of about an eighth of the expected size.
+      fapl.setCore(static_cast<std::size_t>(std::max<std::uint64_t>(payload / 8, 1 << 16)), false);
+      fapl.setFcloseDegree(H5F_CLOSE_STRONG);
+      // No object modification times: the same archive gives the same bytes.
+      H5::FileCreatPropList fcpl;
+      H5Pset_obj_track_times(fcpl.getId(), false);
+      H5::DSetCreatPropList dcpl;
+      H5Pset_obj_track_times(dcpl.getId(), false);
+      H5::PropList gcpl(H5P_GROUP_CREATE);  // a new group creation list
+      H5Pset_obj_track_times(gcpl.getId(), false);
+      // The name only identifies the in-memory file inside HDF5; nothing is created.
+      H5::H5File file(target.filename().string() + ".in-memory", H5F_ACC_TRUNC, fcpl, fapl);
+      {
+        H5::Group root = file.openGroup("/");
+        writeStringAttr(root, "format", kFormatName);
+        writeScalarAttr(root, "format_version", H5::PredType::STD_I32LE, H5::PredType::NATIVE_INT32,
+                        static_cast<std::int32_t>(kFormatVersion));
+        writeStringAttr(root, "writer", std::string("kdes ") + KDES_VERSION_STRING);
+        writeScalarAttr(root, "entry_count", H5::PredType::STD_U64LE, H5::PredType::NATIVE_UINT64,
+                        static_cast<std::uint64_t>(entries_.size()));
+        writeScalarAttr(root, "checksum", H5::PredType::STD_U64LE, H5::PredType::NATIVE_UINT64,
+                        rootChecksum());
+        std::map<std::string, H5::Group> groups;
+        for (const auto& [name, e] : entries_) {
+          const auto parts = splitName(name);
+          H5::Group parent = root;
+          std::string prefix;
+          for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+            prefix += (i ? "/" : "") + parts[i];
+            auto it = groups.find(prefix);
+            if (it == groups.end()) {
+              const hid_t gid =
+                  H5Gcreate2(parent.getId(), parts[i].c_str(), H5P_DEFAULT, gcpl.getId(), H5P_DEFAULT);
+              if (gid < 0) throw H5::GroupIException("ModelArchive::save", "cannot create group '" + prefix + "'");
+              it = groups.emplace(prefix, H5::Group(gid)).first;
+              // H5::Group(hid_t) takes its own reference; drop the one H5Gcreate2 returned.
+              if (H5Iget_ref(gid) > 1) H5Idec_ref(gid);
+            }
+            parent = it->second;
+          }
+          writeEntry(parent, parts.back(), name, e, dcpl);
         }
-        writeEntry(parent, parts.back(), name, e);
       }
-      groups.clear();
-      root.close();
+      // Every object is closed: flush the metadata cache into the image, then copy it.
+      if (H5Fflush(file.getId(), H5F_SCOPE_GLOBAL) < 0)
+        throw H5::FileIException("ModelArchive::save", "H5Fflush failed");
+      const ssize_t size = H5Fget_file_image(file.getId(), nullptr, 0);
+      if (size <= 0) throw H5::FileIException("ModelArchive::save", "H5Fget_file_image failed");
+      image.resize(static_cast<std::size_t>(size));
+      if (H5Fget_file_image(file.getId(), image.data(), image.size()) != size)
+        throw H5::FileIException("ModelArchive::save", "H5Fget_file_image failed");
       file.close();
+      fixSuperblockChecksum(image);
     } catch (const H5::Exception& e) {
-      const std::string detail = hdf5Detail(e);
-      cleanup();
-      throw ModelFileError(Kind::Io, path,
-                           "cannot write model file (temporary " + tmp.string() + "): " + detail);
+      throw ModelFileError(Kind::Io, path, "cannot build the model file in memory: " + hdf5Detail(e));
     }
   }
-  // Make the bytes durable before the rename makes them visible.
-  const int fd = ::open(tmp.c_str(), O_RDONLY);
-  if (fd < 0 || ::fsync(fd) != 0) {
-    const std::string err = std::strerror(errno);
-    if (fd >= 0) ::close(fd);
-    cleanup();
-    throw ModelFileError(Kind::Io, path, "cannot fsync temporary file: " + err);
-  }
-  ::close(fd);
-  if (std::rename(tmp.c_str(), target.c_str()) != 0) {
-    const std::string err = std::strerror(errno);
-    cleanup();
-    throw ModelFileError(Kind::Io, path, "cannot rename temporary file into place: " + err);
-  }
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
-  if (dfd >= 0) {
-    ::fsync(dfd);  // best effort: the rename itself is already atomic
-    ::close(dfd);
+  try {
+    writeFileAtomically(path, image.data(), image.size());
+  } catch (const std::runtime_error& e) {
+    // The message already names the file ("<path>: write failed: No space left on device").
+    std::string what = e.what();
+    if (what.compare(0, path.size() + 2, path + ": ") == 0) what = what.substr(path.size() + 2);
+    throw ModelFileError(Kind::Io, path, what);
   }
 }
 

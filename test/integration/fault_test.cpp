@@ -178,11 +178,9 @@ TEST_F(FaultTest, KilledAtRandomTimesAndTwiceResumesToTheSameStore) {
 }
 
 TEST_F(FaultTest, FileSizeLimitGivesAClearErrorAndAResumableState) {
-  // Known failure (docs/reliability.md): libhdf5 1.10 segfaults in H5F__close when
-  // ModelArchive::save closes a file after a failed write (EFBIG/ENOSPC), so kdes_extract
-  // dies with SIGSEGV instead of exiting 2. Set KDES_TEST_DISK_FULL=1 to run it.
-  if (!std::getenv("KDES_TEST_DISK_FULL"))
-    GTEST_SKIP() << "known crash of libhdf5 on a full disk (docs/reliability.md); KDES_TEST_DISK_FULL=1 runs it";
+  // libhdf5 1.10 segfaulted in H5F__close when a real file was closed after a failed
+  // write; ModelArchive::save now builds the file in memory and writes it with one atomic
+  // write, so this is an ordinary write error (docs/reliability.md, Findings 1).
   const fs::path ref = reference();
   // (a) The limit hits the first part file (16 kB > 12 kB): nothing but the codebooks.
   {
@@ -194,6 +192,8 @@ TEST_F(FaultTest, FileSizeLimitGivesAClearErrorAndAResumableState) {
     EXPECT_EQ(r.exit_code, 2) << r.output;
     EXPECT_NE(r.output.find((out / "parts").string() + "/part-"), std::string::npos)
         << "the message should name the part file: " << r.output;
+    EXPECT_NE(r.output.find("File too large"), std::string::npos) << "the message should say why: " << r.output;
+    EXPECT_EQ(r.signal, 0) << r.output;
     EXPECT_EQ(0, kdes::test::countParts(out / "parts"));
     EXPECT_FALSE(fs::exists(out / "features.h5"));
     expectOnlyCompleteFiles(out);
@@ -210,6 +210,8 @@ TEST_F(FaultTest, FileSizeLimitGivesAClearErrorAndAResumableState) {
     EXPECT_EQ(r.exit_code, 2) << r.output;
     EXPECT_NE(r.output.find((out / "features.h5").string()), std::string::npos)
         << "the message should name features.h5: " << r.output;
+    EXPECT_NE(r.output.find("File too large"), std::string::npos) << "the message should say why: " << r.output;
+    EXPECT_EQ(r.signal, 0) << r.output;
     EXPECT_FALSE(fs::exists(out / "features.h5"));
     EXPECT_EQ(kFrames, framesInParts(out / "parts"));
     expectOnlyCompleteFiles(out);

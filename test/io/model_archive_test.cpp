@@ -7,6 +7,9 @@
 
 #include <Eigen/Core>
 
+#include <signal.h>
+#include <sys/resource.h>
+
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -155,6 +158,63 @@ TEST(ModelArchive, SaveIsAtomicAndLeavesNoTemporaries) {
   EXPECT_EQ(files, 1);
   // Unwritable folder: a clear Io error, and the old file is untouched.
   EXPECT_THROW(other.save((tmp.path() / "no_such_dir" / "m.h5").string()), ModelFileError);
+}
+
+TEST(ModelArchive, SameArchiveGivesTheSameBytes) {
+  // No object timestamps are stored: saving twice (or on another day) writes the same file.
+  kdes::test::TempDir tmp("model_archive");
+  const ModelArchive a = sampleArchive();
+  a.save((tmp.path() / "a.h5").string());
+  a.save((tmp.path() / "b.h5").string());
+  const auto x = readBytes(tmp.path() / "a.h5"), y = readBytes(tmp.path() / "b.h5");
+  ASSERT_FALSE(x.empty());
+  EXPECT_TRUE(x == y) << "two saves of one archive differ";
+  // Nothing of the in-memory file stays open in HDF5.
+  EXPECT_EQ(H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_FILE | H5F_OBJ_DATASET | H5F_OBJ_GROUP | H5F_OBJ_ATTR), 0);
+}
+
+TEST(ModelArchive, FullDiskIsAClearErrorAndKeepsTheOldFile) {
+  // RLIMIT_FSIZE with SIGXFSZ ignored: write() fails with EFBIG, as on a full disk. HDF5
+  // builds the file in memory, so this is an ordinary write error (libhdf5 1.10 used to
+  // segfault closing a real file after a failed write).
+  kdes::test::TempDir tmp("model_archive");
+  const std::string path = (tmp.path() / "m.h5").string();
+  ModelArchive old;
+  old.putString("notes", "old");
+  old.save(path);
+  const auto old_bytes = readBytes(path);
+  ModelArchive big;
+  big.putMatrix("m", Eigen::MatrixXf::Constant(200, 200, 1.5f));  // 160 kB
+  rlimit saved{};
+  ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &saved), 0);
+  auto* old_handler = signal(SIGXFSZ, SIG_IGN);
+  rlimit lim = saved;
+  lim.rlim_cur = 64 * 1024;
+  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &lim), 0);
+  std::string msg;
+  bool threw = false;
+  try {
+    big.save(path);
+  } catch (const ModelFileError& e) {
+    threw = true;
+    msg = e.what();
+    EXPECT_EQ(e.kind(), ModelFileError::Kind::Io);
+  }
+  setrlimit(RLIMIT_FSIZE, &saved);
+  signal(SIGXFSZ, old_handler);
+  ASSERT_TRUE(threw) << "the save under a 64 kB file size limit did not fail";
+  EXPECT_NE(msg.find(path), std::string::npos) << msg;
+  EXPECT_NE(msg.find("File too large"), std::string::npos) << msg;
+  EXPECT_TRUE(readBytes(path) == old_bytes) << "the old file was changed";
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(tmp.path())) {
+    ++files;
+    (void)e;
+  }
+  EXPECT_EQ(files, 1) << "a temporary was left behind";
+  EXPECT_EQ(ModelArchive::load(path).getString("notes"), "old");
+  big.save(path);  // and without the limit it works
+  EXPECT_EQ(ModelArchive::load(path).getMatrix<Eigen::MatrixXf>("m")(199, 199), 1.5f);
 }
 
 TEST(ModelArchive, MissingFileAndNonHdf5FileFailClearly) {

@@ -2,12 +2,17 @@
 // Writing a whole file so that readers see either the old or the new content, never a
 // half-written one: the bytes go to a temporary file in the same folder, which is
 // flushed, fsync'ed and renamed over the target.
+#include <cstddef>
 #include <string>
 
 namespace kdes::io {
 
 /// Throws std::runtime_error naming `path` when the file cannot be created, written
 /// completely (e.g. the disk is full) or renamed into place; the temporary is removed.
+/// The message is "<path>: <what failed>: <strerror>" (e.g. "File too large", "No space
+/// left on device").
 void writeFileAtomically(const std::string& path, const std::string& bytes);
+/// The same for `size` bytes at `data` (no copy of a large buffer).
+void writeFileAtomically(const std::string& path, const char* data, std::size_t size);
 
 }  // namespace kdes::io
