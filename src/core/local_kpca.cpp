@@ -21,6 +21,45 @@ Eigen::Matrix3Xd centred(const Eigen::Matrix3Xd& P) {
   return P.colwise() - P.rowwise().mean();
 }
 
+// Moment layout: mu[kbase[k] + pairIndex(i, j)], pairs (i, j) ordered by total degree
+// i + j (then i descending), so the pairs allowed with z exponent k (i + j <= D2 - k) are
+// a prefix of length C(D2 - k + 2, 2). A point adds t_ij z^k, t_ij = (g^2 x^i) y^j, to
+// each prefix: long contiguous runs (vectorise), and each moment is still the same
+// product summed over the points in order (bit-identical to a per-moment loop).
+int pairIndex(int i, int j) {
+  const int d = i + j;
+  return d * (d + 1) / 2 + (d - i);
+}
+
+__attribute__((target_clones("avx2", "default"))) void accumulateMoments(const Eigen::Matrix3Xd& S, double gamma,
+                                                                         int D2, const int* kbase, double* mu) {
+  const int n_pairs = (D2 + 1) * (D2 + 2) / 2;
+  std::vector<double> buf(3 * static_cast<std::size_t>(D2 + 1) + static_cast<std::size_t>(n_pairs));
+  double* px = buf.data();
+  double* py = px + D2 + 1;
+  double* pz = py + D2 + 1;
+  double* t = pz + D2 + 1;
+  const int n = static_cast<int>(S.cols());
+  for (int a = 0; a < n; ++a) {
+    const double g2 = std::exp(-2.0 * gamma * S.col(a).squaredNorm());
+    px[0] = py[0] = pz[0] = 1.0;
+    for (int q = 1; q <= D2; ++q) {
+      px[q] = px[q - 1] * S(0, a);
+      py[q] = py[q - 1] * S(1, a);
+      pz[q] = pz[q - 1] * S(2, a);
+    }
+    int idx = 0;
+    for (int d = 0; d <= D2; ++d)
+      for (int i = d; i >= 0; --i) t[idx++] = g2 * px[i] * py[d - i];
+    for (int k = 0; k <= D2; ++k) {
+      const int len = (D2 - k + 1) * (D2 - k + 2) / 2;
+      const double zk = pz[k];
+      double* row = mu + kbase[k];
+      for (int q = 0; q < len; ++q) row[q] += t[q] * zk;
+    }
+  }
+}
+
 }  // namespace
 
 void localKernelEigenvaluesExact(const Eigen::Matrix3Xd& points, double gamma, const LocalKpcaOptions& o,
@@ -77,37 +116,16 @@ int localKernelEigenvalues(const Eigen::Matrix3Xd& points, double gamma, const L
       }
   // G = Phi^T Phi with Phi(a, f) = g_a w_f s_a^alpha_f, g_a = exp(-gamma |s_a|^2): entry
   // (f, f') = w_f w_f' mu(alpha_f + alpha_f'), from the g^2-weighted moments mu of total
-  // degree <= 2D (n x C(2D + 3, 3) work instead of n x m^2).
+  // degree <= 2D (n x C(2D + 3, 3) work instead of n x m^2; layout above).
   const int D2 = 2 * D;
-  auto momentIndex = [D2](int i, int j, int k) {
-    // position of (i, j, k) among exponents ordered by total degree, then i descending, j descending
-    const int deg = i + j + k;
-    int base = deg * (deg + 1) * (deg + 2) / 6;  // count of lower degrees
-    const int r = deg - i;                       // j + k
-    base += r * (r + 1) / 2;                     // exponents with larger i
-    return base + (r - j);
-  };
-  const int n_mom = (D2 + 1) * (D2 + 2) * (D2 + 3) / 6;
-  std::vector<double> mu(n_mom, 0.0);
-  std::vector<double> px(D2 + 1), py(D2 + 1), pz(D2 + 1);
-  for (int a = 0; a < n; ++a) {
-    const double g2 = std::exp(-2.0 * gamma * S.col(a).squaredNorm());
-    px[0] = py[0] = pz[0] = 1.0;
-    for (int q = 1; q <= D2; ++q) {
-      px[q] = px[q - 1] * S(0, a);
-      py[q] = py[q - 1] * S(1, a);
-      pz[q] = pz[q - 1] * S(2, a);
-    }
-    int idx = 0;
-    for (int deg = 0; deg <= D2; ++deg)
-      for (int i = deg; i >= 0; --i) {
-        const double gx = g2 * px[i];
-        for (int j = deg - i; j >= 0; --j) mu[idx++] += gx * py[j] * pz[deg - i - j];
-      }
-  }
+  std::vector<int> kbase(D2 + 2, 0);
+  for (int k = 0; k <= D2; ++k) kbase[k + 1] = kbase[k] + (D2 - k + 1) * (D2 - k + 2) / 2;
+  std::vector<double> mu(kbase[D2 + 1], 0.0);
+  accumulateMoments(S, gamma, D2, kbase.data(), mu.data());
+  auto moment = [&](int i, int j, int k) { return mu[kbase[k] + pairIndex(i, j)]; };
   Eigen::MatrixXd G(m, m);
   for (int f = 0; f < m; ++f)
-    for (int h = 0; h <= f; ++h) G(f, h) = w[f] * w[h] * mu[momentIndex(ei[f] + ei[h], ej[f] + ej[h], ek[f] + ek[h])];
+    for (int h = 0; h <= f; ++h) G(f, h) = w[f] * w[h] * moment(ei[f] + ei[h], ej[f] + ej[h], ek[f] + ek[h]);
   // The solver reads only the lower triangle.
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(G, Eigen::EigenvaluesOnly);
   writeSorted(es.eigenvalues(), n, o, out);

@@ -10,6 +10,11 @@
 
 #include <Eigen/Eigenvalues>
 
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#define KDES_SPIN_X86 1
+#endif
+
 namespace kdes::core {
 
 namespace {
@@ -34,6 +39,59 @@ inline float expNonPositive(float x) {
   float scale;
   std::memcpy(&scale, &bits, sizeof scale);
   return p * scale;
+}
+
+// row[p] = expNonPositive(-g * (v[p] - c)^2), p < n. The AVX2 version performs the same
+// float operations in the same order (no FMA), so both give identical values.
+void gaussRowScalar(const float* v, float c, float g, int n, float* row) {
+  for (int p = 0; p < n; ++p) {
+    const float d = v[p] - c;
+    row[p] = expNonPositive(-g * d * d);
+  }
+}
+
+#ifdef KDES_SPIN_X86
+__attribute__((target("avx2"))) void gaussRowAvx2(const float* v, float c, float g, int n, float* row) {
+  const __m256 vc = _mm256_set1_ps(c), vng = _mm256_set1_ps(-g), lo = _mm256_set1_ps(-87.f);
+  const __m256 log2e = _mm256_set1_ps(1.44269504088896341f), magic = _mm256_set1_ps(12582912.f);
+  const __m256 ln2a = _mm256_set1_ps(0.693145751953125f), ln2b = _mm256_set1_ps(1.428606765330187045e-06f);
+  const __m256 c6 = _mm256_set1_ps(1.f / 720.f), c5 = _mm256_set1_ps(1.f / 120.f), c4 = _mm256_set1_ps(1.f / 24.f),
+               c3 = _mm256_set1_ps(1.f / 6.f), c2 = _mm256_set1_ps(0.5f), one = _mm256_set1_ps(1.f);
+  const __m256i bias = _mm256_set1_epi32(127);
+  int p = 0;
+  for (; p + 8 <= n; p += 8) {
+    const __m256 d = _mm256_sub_ps(_mm256_loadu_ps(v + p), vc);
+    __m256 x = _mm256_mul_ps(_mm256_mul_ps(vng, d), d);
+    x = _mm256_max_ps(lo, x);  // x < -87 ? -87 : x (x itself when NaN, as the scalar code)
+    const __m256 kf = _mm256_sub_ps(_mm256_add_ps(_mm256_mul_ps(x, log2e), magic), magic);
+    const __m256 r = _mm256_sub_ps(_mm256_sub_ps(x, _mm256_mul_ps(kf, ln2a)), _mm256_mul_ps(kf, ln2b));
+    __m256 q = c6;
+    q = _mm256_add_ps(_mm256_mul_ps(q, r), c5);
+    q = _mm256_add_ps(_mm256_mul_ps(q, r), c4);
+    q = _mm256_add_ps(_mm256_mul_ps(q, r), c3);
+    q = _mm256_add_ps(_mm256_mul_ps(q, r), c2);
+    q = _mm256_add_ps(_mm256_mul_ps(q, r), one);
+    q = _mm256_add_ps(_mm256_mul_ps(q, r), one);
+    const __m256i e = _mm256_slli_epi32(_mm256_add_epi32(_mm256_cvttps_epi32(kf), bias), 23);
+    _mm256_storeu_ps(row + p, _mm256_mul_ps(q, _mm256_castsi256_ps(e)));
+  }
+  gaussRowScalar(v + p, c, g, n - p, row + p);
+}
+
+bool haveAvx2() {
+  static const bool ok = __builtin_cpu_supports("avx2");
+  return ok;
+}
+#endif
+
+void gaussRow(const float* v, float c, float g, int n, float* row) {
+#ifdef KDES_SPIN_X86
+  if (haveAvx2()) {
+    gaussRowAvx2(v, c, g, n, row);
+    return;
+  }
+#endif
+  gaussRowScalar(v, c, g, n, row);
 }
 
 __attribute__((target_clones("avx2", "default"))) void kernelRows(
@@ -265,22 +323,8 @@ __attribute__((target_clones("avx2", "default"))) void factorRows(
   float* ez = ex + nx * N;   // ny rows: s_zeta
   float* pe = ez + ny * N;   // nx rows: U_e^T s_eta
   float* pz = pe + nx * N;   // ny rows: U_z^T s_zeta
-  for (int i = 0; i < nx; ++i) {
-    float* row = ex + i * N;
-    const float x = xs[i];
-    for (int p = 0; p < n; ++p) {
-      const float d = eta[p] - x;
-      row[p] = expNonPositive(-gs * d * d);
-    }
-  }
-  for (int j = 0; j < ny; ++j) {
-    float* row = ez + j * N;
-    const float y = ys[j];
-    for (int p = 0; p < n; ++p) {
-      const float d = zeta[p] - y;
-      row[p] = expNonPositive(-gs * d * d);
-    }
-  }
+  for (int i = 0; i < nx; ++i) gaussRow(eta, xs[i], gs, n, ex + i * N);
+  for (int j = 0; j < ny; ++j) gaussRow(zeta, ys[j], gs, n, ez + j * N);
   // sigma_j = U_e(:, j)^T s_eta, tau_l = U_z(:, l)^T s_zeta for every factor column (sums
   // over i in increasing order from 0), then the used pairs' products.
   for (int j = 0; j < nx; ++j) {
