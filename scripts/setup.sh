@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every Debian bookworm package kdes needs to build, test and benchmark.
+# Installs every Debian bookworm package kdes needs to build, test and benchmark, plus
+# any package named on the command line.
 # Runs apt-get only when something is missing (so repeated runs are fast). Needs root.
 set -euo pipefail
 
@@ -11,6 +12,8 @@ PACKAGES=(
   libgtest-dev libbenchmark-dev
   liblinear-tools libsvm-tools   # tests compare the wrappers with the libraries' own tools
 )
+# Extra packages a caller needs (e.g. scripts/test_fuzz.sh: clang and its libFuzzer runtime).
+PACKAGES+=("$@")
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The test command of the README: installs the packages, builds, runs the whole ctest
-# suite. With CI=true it may add the sanitizer build (scripts/test_sanitizers.sh) when
-# that script exists.
+# suite. With CI=true it adds the sanitizer pass (scripts/test_sanitizers.sh: the whole
+# suite again under ASan+UBSan) and the bounded fuzzing pass (scripts/test_fuzz.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -9,5 +9,8 @@ bash scripts/build.sh -DKDES_BUILD_TESTS=ON -DKDES_BUILD_BENCH=ON
 ctest --test-dir "${BUILD_DIR:-build}" -j"$(nproc)" --output-on-failure --timeout 900
 if [ "${CI:-}" = "true" ] && [ -x scripts/test_sanitizers.sh ]; then
   bash scripts/test_sanitizers.sh
+fi
+if [ "${CI:-}" = "true" ] && [ -x scripts/test_fuzz.sh ]; then
+  bash scripts/test_fuzz.sh
 fi
 echo "test: all tests passed"

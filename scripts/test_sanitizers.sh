@@ -16,7 +16,10 @@ if command -v ccache >/dev/null 2>&1; then LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCH
 start=$(date +%s)
 # -Werror stays with the Release build (scripts/build.sh): GCC's sanitizer
 # instrumentation produces extra flow-analysis warnings that say nothing about the code.
+# -O1 -g1 (line tables only): the usual ASan setting; full -g adds much to the compile
+# and link time of the PCL-heavy translation units for nothing a stack trace needs.
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DKDES_SANITIZE=ON \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DKDES_BUILD_TESTS=ON -DKDES_BUILD_BENCH=OFF -DKDES_WERROR=OFF "${LAUNCHER[@]}"
 cmake --build "$BUILD_DIR" -j"$JOBS"
 built=$(date +%s)
