@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <map>
+#include <optional>
 #include <set>
 
 namespace kdes::io {
@@ -56,18 +57,21 @@ Dataset Dataset::scan(const std::string& root) {
   if (ec) throw FrameError(FrameError::Kind::Unreadable, root, "cannot list folder: " + ec.message());
   for (; it != end; it.increment(ec)) {
     if (ec) break;
-    if (!it->is_regular_file(ec)) continue;
+    // Anything named like a frame file is taken, whatever it is (a regular file, a folder,
+    // a dangling link, a pipe): loadFrame then reports the frame as bad, naming the path,
+    // instead of the frame vanishing without a message. Other folders are descended into.
+    std::error_code tec;
+    const bool is_dir = it->is_directory(tec);
     const std::string filename = it->path().filename().string();
     const std::string ext = it->path().extension().string();
     if (ext != ".png" && ext != ".txt") continue;  // SOURCE.md, .pcd, ... are not frame files
     std::string stem;
     FrameFileKind kind;
     bool full = false;
-    if (!splitFrameFileName(filename, stem, kind, full)) {
-      ds.malformed_.push_back(it->path().string());
-      continue;
-    }
-    const auto id = parseFrameId(stem);
+    const bool frame_name = splitFrameFileName(filename, stem, kind, full);
+    const auto id = frame_name ? parseFrameId(stem) : std::nullopt;
+    if (is_dir && !id) continue;  // an ordinary folder (even if named *.png)
+    if (is_dir) it.disable_recursion_pending();  // a folder in place of a frame file
     if (!id) {
       ds.malformed_.push_back(it->path().string());
       continue;

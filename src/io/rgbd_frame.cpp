@@ -62,10 +62,51 @@ FramePaths FramePaths::forCrop(const std::string& dir, const std::string& stem) 
   return p;
 }
 
+namespace {
+
+const char* fileTypeName(fs::file_type t) {
+  switch (t) {
+    case fs::file_type::directory: return "a directory";
+    case fs::file_type::fifo: return "a named pipe";
+    case fs::file_type::socket: return "a socket";
+    case fs::file_type::block: return "a block device";
+    case fs::file_type::character: return "a character device";
+    default: return "not a regular file";
+  }
+}
+
+// Is there anything at `path` (a file, a folder, a link, even a dangling one)? A
+// genuinely absent optional file takes the documented fallback; anything present must be
+// a readable regular file, so a dangling link is an error, not a silent fallback.
+bool presentOrThrow(const std::string& path) {
+  if (path.empty()) return false;
+  std::error_code ec;
+  const fs::file_status link = fs::symlink_status(path, ec);
+  if (link.type() == fs::file_type::not_found || link.type() == fs::file_type::none) return false;
+  if (fs::is_symlink(link) && !fs::exists(path, ec)) {
+    std::error_code rec;
+    const fs::path target = fs::read_symlink(path, rec);
+    throw FrameError(FrameError::Kind::MissingFile, path,
+                     "dangling symbolic link (its target " + (rec ? std::string("?") : target.string()) +
+                         " does not exist)");
+  }
+  return true;
+}
+
+}  // namespace
+
 std::vector<unsigned char> readFileBytes(const std::string& path) {
   std::error_code ec;
-  if (!fs::exists(path, ec)) throw FrameError(FrameError::Kind::MissingFile, path, "file does not exist");
-  if (fs::is_directory(path, ec)) throw FrameError(FrameError::Kind::Unreadable, path, "is a directory, not a file");
+  const fs::file_status link = fs::symlink_status(path, ec);
+  if (link.type() == fs::file_type::not_found || link.type() == fs::file_type::none)
+    throw FrameError(FrameError::Kind::MissingFile, path, "file does not exist");
+  presentOrThrow(path);  // a dangling link: named as such
+  const fs::file_status st = fs::status(path, ec);
+  if (st.type() == fs::file_type::directory)
+    throw FrameError(FrameError::Kind::Unreadable, path, "is a directory, not a file");
+  // Never open a pipe or a device (a read could block forever or never end).
+  if (st.type() != fs::file_type::regular)
+    throw FrameError(FrameError::Kind::Unreadable, path, std::string("is ") + fileTypeName(st.type()) + ", not a regular file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FrameError(FrameError::Kind::Unreadable, path, "cannot open file for reading");
   std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -137,8 +178,9 @@ RGBDFrame loadFrame(const FramePaths& paths) {
   f.id = *id;
 
   f.depth = decodeDepth(readFileBytes(paths.depth), paths.depth);
-  std::error_code ec;
-  if (!paths.color.empty() && fs::exists(paths.color, ec)) {
+  if (cv::countNonZero(f.depth) == 0)
+    throw FrameError(FrameError::Kind::NoDepth, paths.depth, "no valid depth (every pixel is 0)");
+  if (presentOrThrow(paths.color)) {
     f.color = decodeColor(readFileBytes(paths.color), paths.color);
     if (f.color.size() != f.depth.size())
       throw FrameError(FrameError::Kind::SizeMismatch, paths.color,
@@ -149,18 +191,23 @@ RGBDFrame loadFrame(const FramePaths& paths) {
     f.warnings.push_back("no colour image (" + (paths.color.empty() ? std::string("none given") : paths.color) +
                          "): depth-only frame");
   }
-  if (!paths.mask.empty() && fs::exists(paths.mask, ec)) {
+  if (presentOrThrow(paths.mask)) {
     f.mask = decodeMask(readFileBytes(paths.mask), paths.mask);
     if (f.mask.size() != f.depth.size())
       throw FrameError(FrameError::Kind::SizeMismatch, paths.mask,
                        "mask is " + std::to_string(f.mask.cols) + "x" + std::to_string(f.mask.rows) +
                            " but depth " + paths.depth + " is " + std::to_string(f.depth.cols) + "x" +
                            std::to_string(f.depth.rows));
+    cv::Mat valid = f.depth != 0;
+    if (cv::countNonZero(valid & f.mask) == 0)
+      throw FrameError(FrameError::Kind::NoDepth, paths.depth,
+                       "no valid depth inside the mask " + paths.mask + " (" +
+                           std::to_string(cv::countNonZero(f.mask)) + " mask pixels, all with depth 0)");
   } else {
     f.mask = f.depth != 0;
     f.warnings.push_back("no mask: using depth > 0 as the object mask");
   }
-  if (!paths.location.empty() && fs::exists(paths.location, ec)) {
+  if (presentOrThrow(paths.location)) {
     const auto bytes = readFileBytes(paths.location);
     f.top_left = parseLocation(std::string(bytes.begin(), bytes.end()), paths.location);
     f.has_location = true;

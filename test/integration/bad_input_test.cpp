@@ -33,7 +33,6 @@ struct BadFrame {
   std::string what;   ///< the defect
   std::string file;   ///< the file the message must name
   bool loadable;      ///< io::loadFrame succeeds (only the features can fail)
-  bool known = false; ///< a known misbehaviour (docs/reliability.md): not asserted yet
 };
 
 class BadInputTest : public ::testing::Test {
@@ -93,8 +92,7 @@ class BadInputTest : public ::testing::Test {
       for (const char* k : kinds) fs::copy_file(from / (std::string("box_1_1_4_") + k), dir / (frame + "_" + k));
       const fs::path target = dir / (frame + "_" + kind);
       spoil(target);
-      bad_.push_back({frame, what, target.string(), loadable,
-                      what.rfind("unreadable", 0) == 0 || what == "depth all zeros"});
+      bad_.push_back({frame, what, target.string(), loadable});
     };
     const std::string dbytes = readBytes(depth), cbytes = readBytes(colour);
     make("truncated depth PNG", "depthcrop.png", false,
@@ -118,7 +116,7 @@ class BadInputTest : public ::testing::Test {
     });
     make("empty depth file", "depthcrop.png", false, [&](const fs::path& p) { writeBytes(p, ""); });
     make("zero-size colour file", "crop.png", false, [&](const fs::path& p) { writeBytes(p, ""); });
-    make("depth all zeros", "depthcrop.png", true, [&](const fs::path& p) {
+    make("depth all zeros", "depthcrop.png", false, [&](const fs::path& p) {
       cv::imwrite(p.string(), cv::Mat::zeros(d.size(), CV_16UC1));
     });
     make("garbage mask", "maskcrop.png", false, [&](const fs::path& p) { writeBytes(p, "\x89PNG\r\n\x1a\n garbage"); });
@@ -161,7 +159,7 @@ TEST_F(BadInputTest, BadFramesAreSkippedNamedAndListedByEveryApp) {
   const RunResult info = run("kdes_info", {data.string(), "--frames", "0"});
   EXPECT_EQ(info.exit_code, 3) << info.output;
   for (const auto& b : bad_)
-    if (!b.loadable && !b.known) expectNamed(info, b.file, "kdes_info, " + b.what);
+    if (!b.loadable) expectNamed(info, b.file, "kdes_info, " + b.what);
   expectNamed(info, "box_1_x_3_depthcrop.png", "kdes_info, unparsable name");
 
   // kdes_extract: every bad frame skipped with its file and reason; the clean ones kept.
@@ -170,20 +168,16 @@ TEST_F(BadInputTest, BadFramesAreSkippedNamedAndListedByEveryApp) {
   a.insert(a.end(), {"--codebooks", good_.string()});
   const RunResult ex = run("kdes_extract", a);
   EXPECT_EQ(ex.exit_code, 3) << ex.output;
-  for (const auto& b : bad_)
-    if (!b.known) expectNamed(ex, b.file, "kdes_extract, " + b.what);
+  for (const auto& b : bad_) expectNamed(ex, b.file, "kdes_extract, " + b.what);
   expectNamed(ex, "box_1_x_3_depthcrop.png", "kdes_extract, unparsable name");
   ASSERT_TRUE(fs::exists(out / "features.h5")) << ex.output;
   const ModelArchive store = ModelArchive::load((out / "features.h5").string());
   EXPECT_GE(store.getJson("frames/category").size(), 3u);
   std::vector<std::string> failed = store.getJson("failures/frames");
-  int known = 0;
-  for (const auto& b : bad_) known += b.known;
-  EXPECT_GE(failed.size(), bad_.size() - known);
+  EXPECT_EQ(failed.size(), bad_.size());
+  EXPECT_EQ(store.getJson("frames/category").size(), 3u) << "only the three clean frames are described";
   for (const auto& b : bad_)
-    if (!b.known) {
-      EXPECT_NE(std::find(failed.begin(), failed.end(), b.frame), failed.end()) << b.what << " not listed in the store";
-    }
+    EXPECT_NE(std::find(failed.begin(), failed.end(), b.frame), failed.end()) << b.what << " not listed in the store";
 
   // --on-error fail: exit 2 at the first bad frame, no merged store, only complete parts.
   const fs::path out_fail = tmp_.path() / "bad-out-fail";
@@ -201,8 +195,7 @@ TEST_F(BadInputTest, BadFramesAreSkippedNamedAndListedByEveryApp) {
   // kdes_predict on the folder: the good frames are classified, the bad ones named; exit 3.
   const RunResult pr = run("kdes_predict", {"--model", (good_ / "model.h5").string(), data.string()});
   EXPECT_EQ(pr.exit_code, 3) << pr.output;
-  for (const auto& b : bad_)
-    if (!b.known) expectNamed(pr, b.frame, "kdes_predict, " + b.what);
+  for (const auto& b : bad_) expectNamed(pr, b.frame, "kdes_predict, " + b.what);
   for (int i = 1; i <= 3; ++i)
     EXPECT_NE(pr.output.find("box_1_1_" + std::to_string(i) + " "), std::string::npos) << pr.output;
   // ... and on one bad frame file given directly.

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "kdes/io/dataset.h"
+#include "kdes/io/rgbd_frame.h"
 #include "test_utils.h"
 
 namespace fs = std::filesystem;
@@ -53,6 +54,32 @@ TEST(Dataset, ScansAFlatFolderAndReportsMalformedNames) {
   ds.printSummary(os);
   EXPECT_NE(os.str().find("do not parse"), std::string::npos);
   EXPECT_NE(os.str().find("junk_name_crop.png"), std::string::npos);
+}
+
+TEST(Dataset, AnythingNamedLikeAFrameFileIsKeptSoLoadingCanReportIt) {
+  // A folder or a dangling link in place of a frame file must not make the frame vanish:
+  // the scan keeps the path, loadFrame then names it as a bad frame.
+  kdes::test::TempDir tmp;
+  const fs::path d = tmp.path() / "box" / "box_1";
+  touchFrame(d, "box_1_1_1");
+  touchFrame(d, "box_1_1_2");
+  fs::remove(d / "box_1_1_2_depthcrop.png");
+  fs::create_directory(d / "box_1_1_2_depthcrop.png");  // a folder in place of the depth
+  touchFrame(d, "box_1_1_3");
+  fs::remove(d / "box_1_1_3_crop.png");
+  fs::create_symlink(d / "gone.png", d / "box_1_1_3_crop.png");  // a dangling link for the colour
+  fs::create_directories(d / "images.png" / "deeper");  // an ordinary folder, even if named *.png
+  touchFrame(d / "images.png" / "deeper", "box_1_2_1");
+  const Dataset ds = Dataset::scan(tmp.str());
+  ASSERT_EQ(ds.size(), 4u);
+  EXPECT_EQ(ds.entries()[1].id.name(), "box_1_1_2");
+  EXPECT_EQ(ds.entries()[1].paths.depth, (d / "box_1_1_2_depthcrop.png").string());
+  EXPECT_EQ(ds.entries()[2].paths.color, (d / "box_1_1_3_crop.png").string());
+  EXPECT_EQ(ds.entries()[3].id.name(), "box_1_2_1");
+  EXPECT_TRUE(ds.malformed().empty());
+  EXPECT_THROW(kdes::io::loadFrame(ds.entries()[1].paths), kdes::io::FrameError);
+  EXPECT_THROW(kdes::io::loadFrame(ds.entries()[2].paths), kdes::io::FrameError);
+  EXPECT_NO_THROW(kdes::io::loadFrame(ds.entries()[0].paths));
 }
 
 TEST(Dataset, MissingRootIsAnError) {

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
@@ -166,6 +168,58 @@ TEST(RGBDFrame, DirectoryInPlaceOfAFileIsUnreadable) {
   fs::remove(p.depth);
   fs::create_directory(p.depth);
   expectFrameError(p, FrameError::Kind::Unreadable, p.depth, "directory");
+}
+
+TEST(RGBDFrame, DanglingLinkInPlaceOfAnOptionalFileIsAnError) {
+  // Absent colour/mask/_loc.txt take the fallback; a dangling link there is not "absent".
+  kdes::test::TempDir tmp;
+  for (int which = 0; which < 3; ++which) {
+    FramePaths p = writeFrame(tmp.path(), "apple_1_1_" + std::to_string(which + 1));
+    const std::string& file = which == 0 ? p.color : which == 1 ? p.mask : p.location;
+    fs::remove(file);
+    fs::create_symlink(file + ".gone", file);
+    expectFrameError(p, FrameError::Kind::MissingFile, file, "dangling symbolic link");
+    // The same path genuinely absent: the documented fallback, with a warning.
+    fs::remove(file);
+    const auto f = loadFrame(p);
+    EXPECT_EQ(f.warnings.size(), 1u);
+  }
+  // A link to a good file is followed as before.
+  FramePaths q = writeFrame(tmp.path(), "apple_1_1_9");
+  fs::rename(q.color, q.color + ".real");
+  fs::create_symlink(q.color + ".real", q.color);
+  EXPECT_TRUE(loadFrame(q).hasColor());
+}
+
+TEST(RGBDFrame, FolderOrPipeInPlaceOfAnOptionalFileIsAnError) {
+  kdes::test::TempDir tmp;
+  FramePaths p = writeFrame(tmp.path(), "apple_1_1_1");
+  fs::remove(p.color);
+  fs::create_directory(p.color);
+  expectFrameError(p, FrameError::Kind::Unreadable, p.color, "directory");
+  FramePaths q = writeFrame(tmp.path(), "apple_1_1_2");
+  fs::remove(q.mask);
+  ASSERT_EQ(::mkfifo(q.mask.c_str(), 0600), 0);
+  expectFrameError(q, FrameError::Kind::Unreadable, q.mask, "named pipe");  // never blocks on open
+}
+
+TEST(RGBDFrame, NoValidDepthIsAnError) {
+  kdes::test::TempDir tmp;
+  FramePaths p = writeFrame(tmp.path(), "apple_1_1_1");
+  cv::imwrite(p.depth, cv::Mat(15, 20, CV_16UC1, cv::Scalar(0)));
+  expectFrameError(p, FrameError::Kind::NoDepth, p.depth, "no valid depth");
+  fs::remove(p.mask);  // also without a mask (depth-only data)
+  expectFrameError(p, FrameError::Kind::NoDepth, p.depth, "no valid depth");
+  // Depth only outside the mask: nothing of the object has depth.
+  FramePaths q = writeFrame(tmp.path(), "apple_1_1_2");
+  cv::Mat d(15, 20, CV_16UC1, cv::Scalar(800));
+  d(cv::Rect(5, 5, 6, 4)).setTo(0);  // exactly the mask's rectangle
+  cv::imwrite(q.depth, d);
+  expectFrameError(q, FrameError::Kind::NoDepth, q.depth, "inside the mask " + q.mask);
+  // One valid pixel inside the mask is enough.
+  d.at<std::uint16_t>(6, 6) = 700;
+  cv::imwrite(q.depth, d);
+  EXPECT_NO_THROW(loadFrame(q));
 }
 
 TEST(RGBDFrame, LoadsRealFramesOfTheSharedSample) {

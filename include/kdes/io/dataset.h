@@ -25,8 +25,10 @@ struct DatasetFilter {
 class Dataset {
  public:
   /// Scans `root` recursively. Files whose names do not parse are collected in
-  /// malformed() rather than failing the scan. Throws FrameError(MissingFile) when the
-  /// root does not exist or is not a directory.
+  /// malformed() rather than failing the scan. Anything named like a frame file is taken
+  /// whatever it is (a folder, a dangling link, a pipe in place of a PNG), so loadFrame
+  /// reports that frame as bad, naming the path, instead of it vanishing silently.
+  /// Throws FrameError(MissingFile) when the root does not exist or is not a directory.
   static Dataset scan(const std::string& root);
 
   /// The frames that pass the filter, in natural order.

@@ -8,7 +8,7 @@ namespace kdes::io {
 class FrameError : public std::runtime_error {
  public:
   enum class Kind {
-    MissingFile,   ///< a required file does not exist
+    MissingFile,   ///< a required file does not exist, or a file is a dangling link
     Unreadable,    ///< the file exists but cannot be read
     CorruptImage,  ///< not a decodable image (corrupt, truncated, not a PNG)
     WrongType,     ///< decodes, but the pixel type is wrong (8-bit depth, colour depth, ...)
@@ -16,6 +16,7 @@ class FrameError : public std::runtime_error {
     EmptyImage,    ///< zero width or height
     BadLocation,   ///< _loc.txt does not hold "x,y" with 1-based integers
     BadName,       ///< file name does not parse as <category>_<instance>_<video>_<frame>
+    NoDepth,       ///< no valid (non-zero) depth pixel, or none inside the mask
   };
 
   FrameError(Kind kind, std::string path, const std::string& problem)

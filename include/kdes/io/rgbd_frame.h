@@ -13,6 +13,10 @@
 //     is already masked;
 //   - no _loc.txt: the crop is assumed centred on the principal point of the 640x480
 //     frame (has_location = false), so back-projection is approximate.
+// A fallback is taken only when nothing is at the path: a file that is there but cannot
+// be used (a folder, a pipe, a dangling symbolic link, a corrupt PNG) is an error.
+// A frame without depth (every pixel 0, or 0 wherever the mask is set) is an error
+// (FrameError::Kind::NoDepth): it would give the features of an empty object.
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -48,8 +52,10 @@ struct RGBDFrame {
 };
 
 /// Loads a frame. Throws FrameError naming the file for: missing depth file, unreadable
-/// file, corrupt or truncated PNG, 8-bit or colour depth, non-8-bit-colour colour image,
-/// empty image, size mismatch between colour/depth/mask, unparsable _loc.txt.
+/// file (a folder, pipe or device; a dangling link, also in place of an optional file),
+/// corrupt or truncated PNG, 8-bit or colour depth, non-8-bit-colour colour image,
+/// empty image, size mismatch between colour/depth/mask, unparsable _loc.txt, no valid
+/// depth (all zero, or all zero inside the mask).
 /// `id` is taken from the depth file's name when it parses (BadName otherwise).
 RGBDFrame loadFrame(const FramePaths& paths);
 
