@@ -158,6 +158,99 @@ SpinAttribute spinAttribute(const Eigen::Vector3d& p0, const Eigen::Vector3d& n0
           static_cast<float>(zeta)};
 }
 
+namespace {
+
+// One point of spinAttributes, the operations of spinAttribute in its order (Eigen's
+// 3-vector dot and squaredNorm sum as (a0 b0 + a1 b1) + a2 b2).
+inline void attributeScalar(const double* p0, const double* n0, double px, double py, double pz, double nx,
+                            double ny, double nz, float* sb, float* cb, float* eta_out, float* zeta_out) {
+  const double dx = px - p0[0], dy = py - p0[1], dz = pz - p0[2];
+  const double eta = (n0[0] * dx + n0[1] * dy) + n0[2] * dz;
+  const double sq = (dx * dx + dy * dy) + dz * dz;
+  const double zeta = std::sqrt(std::max(0.0, sq - eta * eta));
+  const double len = std::sqrt((nx * nx + ny * ny) + nz * nz);
+  double c = len > 0 ? ((n0[0] * nx + n0[1] * ny) + n0[2] * nz) / len : 0.0;
+  c = std::min(1.0, std::max(-1.0, c));
+  *sb = static_cast<float>(std::sqrt(1.0 - c * c));
+  *cb = static_cast<float>(c);
+  *eta_out = static_cast<float>(eta);
+  *zeta_out = static_cast<float>(zeta);
+}
+
+void attributesScalar(const double* p0, const double* n0, const float* P, const float* N, int n, float* sb,
+                      float* cb, float* eta, float* zeta) {
+  for (int k = 0; k < n; ++k)
+    attributeScalar(p0, n0, P[3 * k], P[3 * k + 1], P[3 * k + 2], N[3 * k], N[3 * k + 1], N[3 * k + 2], sb + k, cb + k,
+                    eta + k, zeta + k);
+}
+
+#ifdef KDES_SPIN_X86
+// Four points per step in double lanes: the same IEEE operations per point (sqrt and
+// division are correctly rounded in SIMD too; no FMA), so identical values.
+__attribute__((target("avx2"))) void attributesAvx2(const double* p0, const double* n0, const float* P,
+                                                    const float* N, int n, float* sb, float* cb, float* eta,
+                                                    float* zeta) {
+  const __m256d p0x = _mm256_set1_pd(p0[0]), p0y = _mm256_set1_pd(p0[1]), p0z = _mm256_set1_pd(p0[2]);
+  const __m256d n0x = _mm256_set1_pd(n0[0]), n0y = _mm256_set1_pd(n0[1]), n0z = _mm256_set1_pd(n0[2]);
+  const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0), mone = _mm256_set1_pd(-1.0);
+  const __m256i gx = _mm256_setr_epi32(0, 3, 6, 9, 0, 0, 0, 0);
+  int k = 0;
+  for (; k + 4 <= n; k += 4) {
+    const float* pk = P + 3 * k;
+    const float* nk = N + 3 * k;
+    const __m128i ix = _mm256_castsi256_si128(gx);
+    const __m256d px = _mm256_cvtps_pd(_mm_i32gather_ps(pk, ix, 4));
+    const __m256d py = _mm256_cvtps_pd(_mm_i32gather_ps(pk + 1, ix, 4));
+    const __m256d pz = _mm256_cvtps_pd(_mm_i32gather_ps(pk + 2, ix, 4));
+    const __m256d nx = _mm256_cvtps_pd(_mm_i32gather_ps(nk, ix, 4));
+    const __m256d ny = _mm256_cvtps_pd(_mm_i32gather_ps(nk + 1, ix, 4));
+    const __m256d nz = _mm256_cvtps_pd(_mm_i32gather_ps(nk + 2, ix, 4));
+    const __m256d dx = _mm256_sub_pd(px, p0x), dy = _mm256_sub_pd(py, p0y), dz = _mm256_sub_pd(pz, p0z);
+    const __m256d e =
+        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(n0x, dx), _mm256_mul_pd(n0y, dy)), _mm256_mul_pd(n0z, dz));
+    const __m256d sq =
+        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+    // std::max(0.0, v) = (0 < v) ? v : 0
+    const __m256d zv = _mm256_sub_pd(sq, _mm256_mul_pd(e, e));
+    const __m256d z = _mm256_sqrt_pd(_mm256_blendv_pd(zero, zv, _mm256_cmp_pd(zero, zv, _CMP_LT_OQ)));
+    const __m256d len = _mm256_sqrt_pd(
+        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(nx, nx), _mm256_mul_pd(ny, ny)), _mm256_mul_pd(nz, nz)));
+    const __m256d dn =
+        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(n0x, nx), _mm256_mul_pd(n0y, ny)), _mm256_mul_pd(n0z, nz));
+    const __m256d pos = _mm256_cmp_pd(len, zero, _CMP_GT_OQ);
+    __m256d c = _mm256_and_pd(_mm256_div_pd(dn, _mm256_blendv_pd(one, len, pos)), pos);
+    // std::max(-1.0, c) = (-1 < c) ? c : -1; std::min(1.0, c) = (c < 1) ? c : 1
+    c = _mm256_blendv_pd(mone, c, _mm256_cmp_pd(mone, c, _CMP_LT_OQ));
+    c = _mm256_blendv_pd(one, c, _mm256_cmp_pd(c, one, _CMP_LT_OQ));
+    const __m256d s = _mm256_sqrt_pd(_mm256_sub_pd(one, _mm256_mul_pd(c, c)));
+    _mm_storeu_ps(sb + k, _mm256_cvtpd_ps(s));
+    _mm_storeu_ps(cb + k, _mm256_cvtpd_ps(c));
+    _mm_storeu_ps(eta + k, _mm256_cvtpd_ps(e));
+    _mm_storeu_ps(zeta + k, _mm256_cvtpd_ps(z));
+  }
+  attributesScalar(p0, n0, P + 3 * k, N + 3 * k, n - k, sb + k, cb + k, eta + k, zeta + k);
+}
+#endif
+
+}  // namespace
+
+void spinAttributes(const double* p0, const double* n0, const float* points, const float* normals, int n,
+                    SpinAttributes& out) {
+  out.sin_beta.resize(static_cast<std::size_t>(n));
+  out.cos_beta.resize(static_cast<std::size_t>(n));
+  out.eta.resize(static_cast<std::size_t>(n));
+  out.zeta.resize(static_cast<std::size_t>(n));
+#ifdef KDES_SPIN_X86
+  if (haveAvx2()) {
+    attributesAvx2(p0, n0, points, normals, n, out.sin_beta.data(), out.cos_beta.data(), out.eta.data(),
+                   out.zeta.data());
+    return;
+  }
+#endif
+  attributesScalar(p0, n0, points, normals, n, out.sin_beta.data(), out.cos_beta.data(), out.eta.data(),
+                   out.zeta.data());
+}
+
 Eigen::MatrixXd spinAngleBasis(const SpinKernelParams& p) {
   const Eigen::VectorXd t = linspace(0.0, 2.0 * M_PI, p.n_angles);
   Eigen::MatrixXd B(2, p.n_angles);

@@ -76,6 +76,13 @@ struct SpinAttributes {
   int size() const { return static_cast<int>(eta.size()); }
 };
 
+/// The attributes of n neighbours at once, identical to spinAttribute point by point:
+/// points and normals packed x, y, z floats (a missing normal given as 0, 0, 0), p0 and
+/// n0 in double. Replaces `out`'s contents. Vectorised (AVX2 double lanes, chosen at run
+/// time; the same IEEE operations per point in the same order).
+void spinAttributes(const double* p0, const double* n0, const float* points, const float* normals, int n,
+                    SpinAttributes& out);
+
 class SpinKernelMap {
  public:
   /// projection.E: dim x mapSize() (kernel-PCA rows); its Kronecker structure, when set,

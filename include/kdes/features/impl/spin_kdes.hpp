@@ -92,7 +92,7 @@ void SpinKDES<PointInT, PointNT, PointOutT>::computeFeature(PointCloudOut& outpu
 #pragma omp parallel num_threads(this->resolvedThreads())
   {
     std::vector<int> region, cand;
-    std::vector<float> sqr;
+    std::vector<float> sqr, pts, nrm;
     core::SpinAttributes attrs;
     core::SpinKernelMap::Workspace ws;
 #pragma omp for schedule(dynamic, 4)
@@ -115,14 +115,25 @@ void SpinKDES<PointInT, PointNT, PointOutT>::computeFeature(PointCloudOut& outpu
       if (count < min_points_) continue;
       const std::vector<int> pick = core::sampleWithoutReplacement(
           count, max_points_ == 0 ? count : max_points_, core::deriveSeed(this->seed_, static_cast<std::uint64_t>(s)));
-      attrs.clear();
-      const Eigen::Vector3d c0(p0.x, p0.y, p0.z);
-      Eigen::Vector3d n;
-      for (int k : pick) {
-        const int idx = region[k];
-        normalOf(idx, n);
-        attrs.push(core::spinAttribute(c0, n0, Eigen::Vector3d(surf[idx].x, surf[idx].y, surf[idx].z), n));
+      // Packed points and normals of the sample (a NaN normal as the zero vector), then all
+      // attributes at once (core::spinAttributes, identical to spinAttribute per point).
+      const int np = static_cast<int>(pick.size());
+      pts.resize(3 * static_cast<std::size_t>(np));
+      nrm.resize(3 * static_cast<std::size_t>(np));
+      for (int k = 0; k < np; ++k) {
+        const int idx = region[pick[k]];
+        const PointInT& q = surf[idx];
+        const PointNT& pn = normals[idx];
+        float* pk = pts.data() + 3 * k;
+        float* nk = nrm.data() + 3 * k;
+        pk[0] = q.x, pk[1] = q.y, pk[2] = q.z;
+        if (std::isfinite(pn.normal_x) && std::isfinite(pn.normal_y) && std::isfinite(pn.normal_z))
+          nk[0] = pn.normal_x, nk[1] = pn.normal_y, nk[2] = pn.normal_z;
+        else
+          nk[0] = nk[1] = nk[2] = 0.f;
       }
+      const double c0[3] = {p0.x, p0.y, p0.z}, m0[3] = {n0.x(), n0.y(), n0.z()};
+      core::spinAttributes(c0, m0, pts.data(), nrm.data(), np, attrs);
       kmap.describe(attrs, output[i].histogram, ws);
       described[i] = 1;
     }
