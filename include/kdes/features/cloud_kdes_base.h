@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "kdes/core/region_scan.h"
 #include "kdes/features/cloud_grid.h"
 
 namespace kdes {
@@ -90,6 +91,7 @@ class CloudKDESBase : public BaseT {
   int surface_width_ = 0, surface_height_ = 0;
   bool surface_organized_ = false;
   CloudGridWindow window_;
+  core::RegionScanGrid scan_grid_;  ///< column-major surface copy (organized surface)
 
  private:
   bool replaced_indices_ = false;

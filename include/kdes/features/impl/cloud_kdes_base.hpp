@@ -61,6 +61,23 @@ bool CloudKDESBase<PointInT, PointOutT, BaseT>::initCloudCompute(bool needs_neig
   }
   keypoint_input_.assign(this->indices_->begin(), this->indices_->end());
   resolveKeypointsInSurface();
+  if (needs_neighbours && surface_organized_) {
+    // Column-major copy of the surface for the region scan (a window column contiguous).
+    const auto& surf = *this->surface_;
+    const std::size_t W = static_cast<std::size_t>(surface_width_), H = static_cast<std::size_t>(surface_height_);
+    scan_grid_.width = surface_width_;
+    scan_grid_.height = surface_height_;
+    scan_grid_.x.resize(W * H);
+    scan_grid_.y.resize(W * H);
+    scan_grid_.z.resize(W * H);
+    for (std::size_t r = 0; r < H; ++r)
+      for (std::size_t c = 0; c < W; ++c) {
+        const PointInT& q = surf[r * W + c];
+        scan_grid_.x[c * H + r] = q.x;
+        scan_grid_.y[c * H + r] = q.y;
+        scan_grid_.z[c * H + r] = q.z;
+      }
+  }
   if (needs_neighbours && !surface_organized_) {
     if (!surface_tree_) surface_tree_.reset(new pcl::search::KdTree<PointInT>(false));
     if (surface_tree_->getInputCloud() != this->surface_) surface_tree_->setInputCloud(this->surface_);
@@ -136,7 +153,6 @@ void CloudKDESBase<PointInT, PointOutT, BaseT>::gatherRegion(std::size_t i, doub
   region.clear();
   sqr_dist.clear();
   const PointInT& p0 = (*this->input_)[keypoint_input_[i]];
-  const auto& surf = *this->surface_;
   const float r2 = static_cast<float>(radius * radius);
   if (surface_organized_) {
     const double rad = radius;
@@ -147,24 +163,10 @@ void CloudKDESBase<PointInT, PointOutT, BaseT>::gatherRegion(std::size_t i, doub
     const int cmin = std::max(0, c0 - window_.before), cmax = std::min(W - 1, c0 + window_.after);
     const int rmin = std::max(0, r0 - window_.before), rmax = std::min(H - 1, r0 + window_.after);
     // Membership is sqrt(d2) < rad in double, as the reference (the boundary decides it).
-    // sqrt is correctly rounded, so d2 clearly below / above rad^2 (relative margin 1e-9,
-    // far wider than the rounding of rad^2 and of sqrt) decides without the square root;
-    // only d2 within the margin takes the exact test. NaN fails both comparisons and the
-    // exact test. Same membership as testing every point exactly.
-    const double r2_in = rad * rad * (1.0 - 1e-9), r2_out = rad * rad * (1.0 + 1e-9);
-    const double px = p0.x, py = p0.y, pz = p0.z;
-    for (int c = cmin; c <= cmax; ++c) {
-      const PointInT* col = &surf[static_cast<std::size_t>(c)];
-      for (int r = rmin; r <= rmax; ++r) {
-        const PointInT& q = col[static_cast<std::size_t>(r) * W];
-        const double dx = double(q.x) - px, dy = double(q.y) - py, dz = double(q.z) - pz;
-        const double d2 = dx * dx + dy * dy + dz * dz;
-        if (d2 < r2_in || (!(d2 > r2_out) && std::sqrt(d2) < rad)) {  // false for NaN
-          region.push_back(r * W + c);
-          sqr_dist.push_back(static_cast<float>(d2));
-        }
-      }
-    }
+    // The scan runs on the column-major copy of the surface (core/region_scan.h,
+    // vectorised, same membership and distances).
+    const double c0d[3] = {p0.x, p0.y, p0.z};
+    core::scanRegion(scan_grid_, c0d, rad, cmin, cmax, rmin, rmax, region, sqr_dist);
     return;
   }
   pcl::Indices idx;
