@@ -16,24 +16,30 @@ void writeFileAtomically(const std::string& path, const std::string& bytes) {
 }
 
 void writeFileAtomically(const std::string& path, const char* data, std::size_t size) {
+  writeFileAtomically(path, {{data, size}});
+}
+
+void writeFileAtomically(const std::string& path, const std::vector<std::pair<const char*, std::size_t>>& pieces) {
   const fs::path target(path);
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   std::string tmpl = (dir / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
   const int fd = ::mkstemp(tmpl.data());
   if (fd < 0) throw std::runtime_error(path + ": cannot create a temporary file: " + std::strerror(errno));
-  const char* p = data;
-  std::size_t left = size;
-  while (left > 0) {
-    const ssize_t n = ::write(fd, p, left);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const std::string why = n < 0 ? std::strerror(errno) : "no bytes written";
-      ::close(fd);
-      ::unlink(tmpl.c_str());
-      throw std::runtime_error(path + ": write failed: " + why);
+  for (const auto& [data, size] : pieces) {
+    const char* p = data;
+    std::size_t left = size;
+    while (left > 0) {
+      const ssize_t n = ::write(fd, p, left);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        const std::string why = n < 0 ? std::strerror(errno) : "no bytes written";
+        ::close(fd);
+        ::unlink(tmpl.c_str());
+        throw std::runtime_error(path + ": write failed: " + why);
+      }
+      p += n;
+      left -= static_cast<std::size_t>(n);
     }
-    p += n;
-    left -= static_cast<std::size_t>(n);
   }
   const int synced = ::fsync(fd);
   const int sync_errno = errno;

@@ -215,17 +215,20 @@ std::uint32_t lookup3(const unsigned char* k, std::size_t length) {
   return c;
 }
 
-// H5Fget_file_image (libhdf5 1.10.8) clears the superblock's status flags ("file open
-// for writing") in the copy it returns but leaves the superblock checksum computed with
-// the flags set, so the image fails "incorrect metadata checksum" when opened. Superblock
-// versions 2 and 3 end with a lookup3 checksum of the bytes before it: signature (8),
+// The superblock of a closed file, from the image of an open one. An open file's
+// superblock (versions 2 and 3) has the status flag "open for writing" set; HDF5 clears
+// it when it closes the file. H5Fget_file_image (libhdf5 1.10.8) clears it in the copy it
+// returns but leaves the checksum computed with the flag set, so the image fails
+// "incorrect metadata checksum" when opened (the failure of the first in-memory attempt).
+// Versions 2 and 3 end with a lookup3 checksum of the bytes before it: signature (8),
 // version, size of offsets, size of lengths, flags (1 each), 4 addresses; recompute it.
-void fixSuperblockChecksum(std::vector<char>& image) {
+void closedSuperblock(std::vector<char>& image) {
   auto* u = reinterpret_cast<unsigned char*>(image.data());
   static const unsigned char sig[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
   if (image.size() < 12 || std::memcmp(u, sig, 8) != 0)
     throw H5::FileIException("ModelArchive::save", "file image has no HDF5 superblock at offset 0");
-  if (u[8] < 2) return;  // versions 0 and 1 have no checksum
+  if (u[8] < 2) return;  // versions 0 and 1 have neither these flags nor a checksum
+  u[11] = 0;
   const std::size_t body = 12 + 4 * static_cast<std::size_t>(u[9]);
   if (image.size() < body + 4) throw H5::FileIException("ModelArchive::save", "file image is truncated");
   const std::uint32_t sum = lookup3(u, body);
@@ -465,11 +468,11 @@ void ModelArchive::save(const std::string& path) const {
   const fs::path target(path);
   if (target.filename().empty()) throw ModelFileError(Kind::Io, path, "not a file name");
   // The whole file is built in memory by HDF5's core driver (no backing store), then
-  // written with one atomic write (temporary, fsync, rename). libhdf5 1.10 does not
+  // written from that buffer with one atomic write (temporary, fsync, rename). libhdf5 1.10 does not
   // survive a failed write() on a real file: closing the handles after EFBIG/ENOSPC
   // segfaults in H5F__close (docs/reliability.md), so HDF5 never touches the disk here
   // and a full disk is an ordinary write error of writeFileAtomically.
-  std::vector<char> image;
+  std::string write_error;
   {
     std::lock_guard<std::mutex> lock(hdf5Mutex());
     silenceHdf5();
@@ -524,28 +527,53 @@ void ModelArchive::save(const std::string& path) const {
           writeEntry(parent, parts.back(), name, e, dcpl);
         }
       }
-      // Every object is closed: flush the metadata cache into the image, then copy it.
+      // Every object is closed: flush the metadata cache into the memory image.
       if (H5Fflush(file.getId(), H5F_SCOPE_GLOBAL) < 0)
         throw H5::FileIException("ModelArchive::save", "H5Fflush failed");
-      const ssize_t size = H5Fget_file_image(file.getId(), nullptr, 0);
+      const ssize_t size = H5Fget_file_image(file.getId(), nullptr, 0);  // the image's size (EOA)
       if (size <= 0) throw H5::FileIException("ModelArchive::save", "H5Fget_file_image failed");
-      image.resize(static_cast<std::size_t>(size));
-      if (H5Fget_file_image(file.getId(), image.data(), image.size()) != size)
-        throw H5::FileIException("ModelArchive::save", "H5Fget_file_image failed");
+      const std::size_t n = static_cast<std::size_t>(size);
+      // Write the core driver's own buffer (no copy of a feature store of many GB): its
+      // handle is the address of the buffer pointer. Trusted only if it holds this
+      // image's superblock (signature, version 2+, end-of-file address = size); else copy.
+      const char* mem = nullptr;
+      void* handle = nullptr;
+      if (H5Fget_vfd_handle(file.getId(), H5P_DEFAULT, &handle) >= 0 && handle)
+        mem = *static_cast<const char* const*>(handle);
+      H5Eclear2(H5E_DEFAULT);
+      std::vector<char> head;
+      if (mem) {
+        head.assign(mem, mem + std::min<std::size_t>(n, 256));
+        const auto* u = reinterpret_cast<const unsigned char*>(head.data());
+        std::uint64_t eof = 0;
+        static const unsigned char sig[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+        const bool ok = head.size() >= 48 && std::memcmp(u, sig, 8) == 0 && u[8] >= 2 && u[9] == 8 &&
+                        (std::memcpy(&eof, u + 28, 8), eof == n);  // 8-byte addresses, little-endian
+        if (!ok) mem = nullptr;
+      }
+      std::vector<char> image;
+      if (!mem) {  // copy the whole image
+        image.resize(n);
+        if (H5Fget_file_image(file.getId(), image.data(), n) != size)
+          throw H5::FileIException("ModelArchive::save", "H5Fget_file_image failed");
+        head.assign(image.begin(), image.begin() + std::min<std::size_t>(n, 256));
+        mem = image.data();
+      }
+      closedSuperblock(head);
+      try {
+        writeFileAtomically(path, {{head.data(), head.size()}, {mem + head.size(), n - head.size()}});
+      } catch (const std::runtime_error& e) {
+        // The message names the file ("<path>: write failed: No space left on device").
+        std::string what = e.what();
+        if (what.compare(0, path.size() + 2, path + ": ") == 0) what = what.substr(path.size() + 2);
+        write_error = what;
+      }
       file.close();
-      fixSuperblockChecksum(image);
     } catch (const H5::Exception& e) {
       throw ModelFileError(Kind::Io, path, "cannot build the model file in memory: " + hdf5Detail(e));
     }
   }
-  try {
-    writeFileAtomically(path, image.data(), image.size());
-  } catch (const std::runtime_error& e) {
-    // The message already names the file ("<path>: write failed: No space left on device").
-    std::string what = e.what();
-    if (what.compare(0, path.size() + 2, path + ": ") == 0) what = what.substr(path.size() + 2);
-    throw ModelFileError(Kind::Io, path, what);
-  }
+  if (!write_error.empty()) throw ModelFileError(Kind::Io, path, write_error);
 }
 
 // ------------------------------------------------------------------------------------

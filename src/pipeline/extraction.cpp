@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <set>
 #include <stdexcept>
 
@@ -162,27 +163,62 @@ ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn
   }
   sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  // Merge when every frame of the dataset is in some part.
-  std::set<std::string> present;
-  FeatureStore merged;
-  merged.config = opt.config;
+  // Merge when every frame of the dataset is in some part. Two passes over the parts keep
+  // the memory at one copy of the features: the first counts the frames (and stops early
+  // when some are missing), the second copies each part's columns into matrices allocated
+  // once. (Appending part by part copied the growing matrices once per part: quadratic
+  // time, and twice the features' size in memory.)
+  std::vector<fs::path> part_paths;
   for (const auto& e : fs::directory_iterator(parts)) {
     const std::string name = e.path().filename().string();
-    if (name.rfind("part-", 0) != 0 || e.path().extension() != ".h5") continue;
-    FeatureStore p = FeatureStore::load(e.path().string());
+    if (name.rfind("part-", 0) == 0 && e.path().extension() == ".h5") part_paths.push_back(e.path());
+  }
+  std::sort(part_paths.begin(), part_paths.end());  // directory order is not deterministic
+  std::set<std::string> present;
+  std::map<std::string, Eigen::Index> dims;  // descriptor -> rows
+  Eigen::Index columns = 0;
+  std::vector<bool> use(part_paths.size(), false);
+  for (std::size_t i = 0; i < part_paths.size(); ++i) {
+    const FeatureStore p = FeatureStore::load(part_paths[i].string());
     if (p.config != opt.config) continue;
+    use[i] = true;
     for (const auto& id : p.frames) present.insert(id.name());
     for (const auto& f : p.failed_frames) present.insert(f);
-    merged.append(p);
+    if (dims.empty())
+      for (const auto& [name, m] : p.features) dims[name] = m.rows();
+    if (p.frames.empty()) continue;
+    bool same = p.features.size() == dims.size();
+    for (const auto& [name, m] : p.features) same = same && dims.count(name) && dims.at(name) == m.rows();
+    if (!same)
+      throw std::runtime_error(part_paths[i].string() + ": its descriptors differ from the other parts' (cannot merge)");
+    columns += static_cast<Eigen::Index>(p.frames.size());
   }
   for (const auto& entry : dataset.entries())
     if (!present.count(entry.id.name())) return sum;  // other shards (or a stopped run) pending
-  merged.sortFrames();
+  FeatureStore merged;
   merged.config = opt.config;
+  for (const auto& [name, rows] : dims) merged.features[name] = Eigen::MatrixXf(rows, columns);
+  merged.frames.reserve(static_cast<std::size_t>(columns));
+  Eigen::Index at = 0;
+  for (std::size_t i = 0; i < part_paths.size(); ++i) {
+    if (!use[i]) continue;
+    FeatureStore p = FeatureStore::load(part_paths[i].string());
+    const auto n = static_cast<Eigen::Index>(p.frames.size());
+    if (at + n > columns || (n > 0 && p.features.size() != dims.size()))
+      throw std::runtime_error(part_paths[i].string() + ": changed while the parts were merged");
+    if (n > 0)
+      for (auto& [name, m] : merged.features) m.middleCols(at, n) = p.features.at(name);
+    at += n;
+    merged.frames.insert(merged.frames.end(), p.frames.begin(), p.frames.end());
+    merged.failed_frames.insert(merged.failed_frames.end(), p.failed_frames.begin(), p.failed_frames.end());
+    merged.failure_reasons.insert(merged.failure_reasons.end(), p.failure_reasons.begin(), p.failure_reasons.end());
+  }
+  if (at != columns) throw std::runtime_error(opt.output_dir + ": the parts changed while they were merged");
+  merged.sortFrames();
   sum.store_path = (out / "features.h5").string();
-  merged.save(sum.store_path);
-  sum.merged = true;
   sum.failed_total = static_cast<int>(merged.failed_frames.size());
+  merged.saveAndRelease(sum.store_path);
+  sum.merged = true;
   return sum;
 }
 

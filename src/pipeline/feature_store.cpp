@@ -101,12 +101,13 @@ void FeatureStore::append(const FeatureStore& other) {
   failure_reasons.insert(failure_reasons.end(), other.failure_reasons.begin(), other.failure_reasons.end());
 }
 
-void FeatureStore::save(const std::string& path) const {
-  io::ModelArchive a;
+namespace {
+// Everything but the feature matrices.
+void putStoreMetadata(io::ModelArchive& a, const FeatureStore& s) {
   a.putString("store/kind", "kdes-features");
   std::vector<std::string> cats;
   std::vector<int> inst, video, frame;
-  for (const auto& f : frames) {
+  for (const auto& f : s.frames) {
     cats.push_back(f.category);
     inst.push_back(f.instance);
     video.push_back(f.video);
@@ -116,10 +117,33 @@ void FeatureStore::save(const std::string& path) const {
   a.putInts("frames/instance", inst);
   a.putInts("frames/video", video);
   a.putInts("frames/frame", frame);
-  for (const auto& [name, m] : features) a.putMatrix("features/" + name, Eigen::MatrixXf(m.transpose()));
-  a.putStrings("failures/frames", failed_frames);
-  a.putStrings("failures/reasons", failure_reasons);
-  a.putJson("config", config);
+  a.putStrings("failures/frames", s.failed_frames);
+  a.putStrings("failures/reasons", s.failure_reasons);
+  a.putJson("config", s.config);
+}
+// features/<name> is n x dim row-major: exactly the memory of the dim x n column-major
+// matrix (column i = frame i), so the values are copied without a transposed temporary.
+void putFeatures(io::ModelArchive& a, const std::string& name, const Eigen::MatrixXf& m) {
+  a.putMatrixRowMajor("features/" + name, static_cast<std::size_t>(m.cols()), static_cast<std::size_t>(m.rows()),
+                      std::vector<float>(m.data(), m.data() + m.size()));
+}
+}  // namespace
+
+void FeatureStore::save(const std::string& path) const {
+  io::ModelArchive a;
+  putStoreMetadata(a, *this);
+  for (const auto& [name, m] : features) putFeatures(a, name, m);
+  a.save(path);
+}
+
+void FeatureStore::saveAndRelease(const std::string& path) {
+  io::ModelArchive a;
+  putStoreMetadata(a, *this);
+  for (auto& [name, m] : features) {
+    putFeatures(a, name, m);
+    m = Eigen::MatrixXf();
+  }
+  features.clear();
   a.save(path);
 }
 

@@ -4,6 +4,8 @@
 // flushed, fsync'ed and renamed over the target.
 #include <cstddef>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace kdes::io {
 
@@ -14,5 +16,7 @@ namespace kdes::io {
 void writeFileAtomically(const std::string& path, const std::string& bytes);
 /// The same for `size` bytes at `data` (no copy of a large buffer).
 void writeFileAtomically(const std::string& path, const char* data, std::size_t size);
+/// The same for the concatenation of `pieces` (pointer, size), written in order.
+void writeFileAtomically(const std::string& path, const std::vector<std::pair<const char*, std::size_t>>& pieces);
 
 }  // namespace kdes::io

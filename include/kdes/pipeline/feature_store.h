@@ -42,6 +42,10 @@ struct FeatureStore {
 
   /// Atomic save; throws io::ModelFileError naming the file.
   void save(const std::string& path) const;
+  /// The same file as save(), but each descriptor's matrix is released as soon as it is
+  /// in the archive being written (the features are empty afterwards): a large merged
+  /// store needs about twice its size in memory (archive + HDF5 image), not three times.
+  void saveAndRelease(const std::string& path);
   /// Validates the archive and the store's consistency; throws io::ModelFileError.
   static FeatureStore load(const std::string& path);
 
