@@ -34,7 +34,9 @@ int pairIndex(int i, int j) {
 __attribute__((target_clones("avx2", "default"))) void accumulateMoments(const Eigen::Matrix3Xd& S, double gamma,
                                                                          int D2, const int* kbase, double* mu) {
   const int n_pairs = (D2 + 1) * (D2 + 2) / 2;
-  std::vector<double> buf(3 * static_cast<std::size_t>(D2 + 1) + static_cast<std::size_t>(n_pairs));
+  // t is zero padded to a multiple of 4 and each row of mu has room for its length rounded
+  // up to 4 (kbase), so the runs below have no remainder; the padding is never read.
+  std::vector<double> buf(3 * static_cast<std::size_t>(D2 + 1) + static_cast<std::size_t>(n_pairs + 3), 0.0);
   double* px = buf.data();
   double* py = px + D2 + 1;
   double* pz = py + D2 + 1;
@@ -52,7 +54,7 @@ __attribute__((target_clones("avx2", "default"))) void accumulateMoments(const E
     for (int d = 0; d <= D2; ++d)
       for (int i = d; i >= 0; --i) t[idx++] = g2 * px[i] * py[d - i];
     for (int k = 0; k <= D2; ++k) {
-      const int len = (D2 - k + 1) * (D2 - k + 2) / 2;
+      const int len = ((D2 - k + 1) * (D2 - k + 2) / 2 + 3) & ~3;
       const double zk = pz[k];
       double* row = mu + kbase[k];
       for (int q = 0; q < len; ++q) row[q] += t[q] * zk;
@@ -119,7 +121,7 @@ int localKernelEigenvalues(const Eigen::Matrix3Xd& points, double gamma, const L
   // degree <= 2D (n x C(2D + 3, 3) work instead of n x m^2; layout above).
   const int D2 = 2 * D;
   std::vector<int> kbase(D2 + 2, 0);
-  for (int k = 0; k <= D2; ++k) kbase[k + 1] = kbase[k] + (D2 - k + 1) * (D2 - k + 2) / 2;
+  for (int k = 0; k <= D2; ++k) kbase[k + 1] = kbase[k] + (((D2 - k + 1) * (D2 - k + 2) / 2 + 3) & ~3);
   std::vector<double> mu(kbase[D2 + 1], 0.0);
   accumulateMoments(S, gamma, D2, kbase.data(), mu.data());
   auto moment = [&](int i, int j, int k) { return mu[kbase[k] + pairIndex(i, j)]; };

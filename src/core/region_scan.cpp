@@ -19,7 +19,9 @@ namespace {
 struct Ball {
   double rad, in, out;
   explicit Ball(double r) : rad(r), in(r * r * (1.0 - 1e-9)), out(r * r * (1.0 + 1e-9)) {}
-  bool contains(double d2) const { return d2 < in || (!(d2 > out) && std::sqrt(d2) < rad); }  // false for NaN
+  bool contains(double d2) const {
+    return d2 < in || (!(d2 > out) && std::sqrt(d2) < rad);
+  }  // false for NaN
 };
 
 void scanScalar(const RegionScanGrid& g, const double* p0, const Ball& ball, int c, int r0, int r1,
@@ -27,7 +29,8 @@ void scanScalar(const RegionScanGrid& g, const double* p0, const Ball& ball, int
   const std::size_t base = static_cast<std::size_t>(c) * static_cast<std::size_t>(g.height);
   for (int r = r0; r <= r1; ++r) {
     const std::size_t k = base + static_cast<std::size_t>(r);
-    const double dx = double(g.x[k]) - p0[0], dy = double(g.y[k]) - p0[1], dz = double(g.z[k]) - p0[2];
+    const double dx = double(g.x[k]) - p0[0], dy = double(g.y[k]) - p0[1],
+                 dz = double(g.z[k]) - p0[2];
     const double d2 = dx * dx + dy * dy + dz * dz;
     if (ball.contains(d2)) {
       region.push_back(r * g.width + c);
@@ -37,8 +40,9 @@ void scanScalar(const RegionScanGrid& g, const double* p0, const Ball& ball, int
 }
 
 #ifdef KDES_SCAN_X86
-__attribute__((target("avx2"))) void scanAvx2(const RegionScanGrid& g, const double* p0, const Ball& ball, int cmin,
-                                              int cmax, int rmin, int rmax, std::vector<int>& region,
+__attribute__((target("avx2"))) void scanAvx2(const RegionScanGrid& g, const double* p0,
+                                              const Ball& ball, int cmin, int cmax, int rmin,
+                                              int rmax, std::vector<int>& region,
                                               std::vector<float>& sqr_dist) {
   const __m256d px = _mm256_set1_pd(p0[0]), py = _mm256_set1_pd(p0[1]), pz = _mm256_set1_pd(p0[2]);
   const __m256d in = _mm256_set1_pd(ball.in), out = _mm256_set1_pd(ball.out);
@@ -53,8 +57,8 @@ __attribute__((target("avx2"))) void scanAvx2(const RegionScanGrid& g, const dou
       const __m256d dx = _mm256_sub_pd(_mm256_cvtps_pd(_mm_loadu_ps(X + r)), px);
       const __m256d dy = _mm256_sub_pd(_mm256_cvtps_pd(_mm_loadu_ps(Y + r)), py);
       const __m256d dz = _mm256_sub_pd(_mm256_cvtps_pd(_mm_loadu_ps(Z + r)), pz);
-      const __m256d d2 =
-          _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+      const __m256d d2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                       _mm256_mul_pd(dz, dz));
       // Lanes clearly inside, and lanes needing the exact test (not clearly outside, not NaN).
       const int sure = _mm256_movemask_pd(_mm256_cmp_pd(d2, in, _CMP_LT_OQ));
       const int maybe = _mm256_movemask_pd(_mm256_cmp_pd(d2, out, _CMP_LE_OQ));
@@ -80,8 +84,8 @@ bool haveAvx2() {
 
 }  // namespace
 
-void scanRegion(const RegionScanGrid& g, const double p0[3], double radius, int cmin, int cmax, int rmin, int rmax,
-                std::vector<int>& region, std::vector<float>& sqr_dist) {
+void scanRegion(const RegionScanGrid& g, const double p0[3], double radius, int cmin, int cmax,
+                int rmin, int rmax, std::vector<int>& region, std::vector<float>& sqr_dist) {
   const Ball ball(radius);
 #ifdef KDES_SCAN_X86
   if (haveAvx2()) {

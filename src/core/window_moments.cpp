@@ -18,9 +18,10 @@ namespace kdes::core {
 BandWindowGrid::BandWindowGrid(int width, int height, int half_window)
     : W_(width), H_(height), w_(half_window), pad_(half_window) {
   if (width < 1 || height < 1 || half_window < 0)
-    throw std::invalid_argument("BandWindowGrid: need a positive grid size and half window >= 0 (got " +
-                                std::to_string(width) + " x " + std::to_string(height) + ", half window " +
-                                std::to_string(half_window) + ")");
+    throw std::invalid_argument(
+        "BandWindowGrid: need a positive grid size and half window >= 0 (got " +
+        std::to_string(width) + " x " + std::to_string(height) + ", half window " +
+        std::to_string(half_window) + ")");
   // Left pad w, right pad w + 3: a 4-lane window row starting anywhere in the grid stays
   // inside the row's storage.
   stride_ = static_cast<std::size_t>(W_) + 2 * static_cast<std::size_t>(w_) + 3;
@@ -34,7 +35,8 @@ BandWindowGrid::BandWindowGrid(int width, int height, int half_window)
 
 void BandWindowGrid::momentsScalar(int row, int col, double band_fraction, WindowMoments& m) const {
   m = WindowMoments();
-  const std::size_t ck = static_cast<std::size_t>(row) * stride_ + static_cast<std::size_t>(col + pad_);
+  const std::size_t ck =
+      static_cast<std::size_t>(row) * stride_ + static_cast<std::size_t>(col + pad_);
   const double cx = x_[ck], cy = y_[ck], cz = z_[ck];
   const double b0 = b_[ck];
   const double band = b0 * band_fraction;
@@ -47,7 +49,8 @@ void BandWindowGrid::momentsScalar(int row, int col, double band_fraction, Windo
       if (std::fabs(b_[k] - b0) < band) {  // false for NaN
         const double dx = double(x_[k]) - cx, dy = double(y_[k]) - cy, dz = double(z_[k]) - cz;
         m.sx += dx, m.sy += dy, m.sz += dz;
-        m.xx += dx * dx, m.xy += dx * dy, m.xz += dx * dz, m.yy += dy * dy, m.yz += dy * dz, m.zz += dz * dz;
+        m.xx += dx * dx, m.xy += dx * dy, m.xz += dx * dz, m.yy += dy * dy, m.yz += dy * dz,
+            m.zz += dz * dz;
         ++m.n;
       }
     }
@@ -60,10 +63,12 @@ namespace {
 // Four centres (row, col + l), l = 0..3: lane l of every vector belongs to centre l. The
 // window column offset d runs over -w..w for all lanes at once, so lane l reads pixel
 // col + l + d: four consecutive pixels, one unaligned load. Masked pixels contribute +0.0.
-__attribute__((target("avx2"))) void moments4Avx2(const float* X, const float* Y, const float* Z, const double* B,
-                                                  std::size_t stride, int pad, int H, int w, int row, int col,
+__attribute__((target("avx2"))) void moments4Avx2(const float* X, const float* Y, const float* Z,
+                                                  const double* B, std::size_t stride, int pad,
+                                                  int H, int w, int row, int col,
                                                   double band_fraction, WindowMoments* out) {
-  const std::size_t ck = static_cast<std::size_t>(row) * stride + static_cast<std::size_t>(col + pad);
+  const std::size_t ck =
+      static_cast<std::size_t>(row) * stride + static_cast<std::size_t>(col + pad);
   const __m256d cx = _mm256_cvtps_pd(_mm_loadu_ps(X + ck));
   const __m256d cy = _mm256_cvtps_pd(_mm_loadu_ps(Y + ck));
   const __m256d cz = _mm256_cvtps_pd(_mm_loadu_ps(Z + ck));
@@ -71,10 +76,12 @@ __attribute__((target("avx2"))) void moments4Avx2(const float* X, const float* Y
   const __m256d band = _mm256_mul_pd(b0, _mm256_set1_pd(band_fraction));
   const __m256d abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
   const __m256d one = _mm256_set1_pd(1.0);
-  __m256d sx = _mm256_setzero_pd(), sy = sx, sz = sx, xx = sx, xy = sx, xz = sx, yy = sx, yz = sx, zz = sx, n = sx;
+  __m256d sx = _mm256_setzero_pd(), sy = sx, sz = sx, xx = sx, xy = sx, xz = sx, yy = sx, yz = sx,
+          zz = sx, n = sx;
   const int rmin = std::max(0, row - w), rmax = std::min(H - 1, row + w);
   for (int r = rmin; r <= rmax; ++r) {
-    const std::size_t base = static_cast<std::size_t>(r) * stride + static_cast<std::size_t>(col + pad - w);
+    const std::size_t base =
+        static_cast<std::size_t>(r) * stride + static_cast<std::size_t>(col + pad - w);
     for (int d = 0; d <= 2 * w; ++d) {
       const std::size_t k = base + static_cast<std::size_t>(d);
       const __m256d diff = _mm256_and_pd(_mm256_sub_pd(_mm256_loadu_pd(B + k), b0), abs_mask);
@@ -121,11 +128,13 @@ bool haveAvx2() {
 }  // namespace
 #endif
 
-void BandWindowGrid::moments(int row, int col, int lanes, double band_fraction, WindowMoments* out) const {
+void BandWindowGrid::moments(int row, int col, int lanes, double band_fraction,
+                             WindowMoments* out) const {
 #ifdef KDES_CORE_X86
   if (lanes > 1 && haveAvx2()) {
     WindowMoments tmp[4];
-    moments4Avx2(x_.data(), y_.data(), z_.data(), b_.data(), stride_, pad_, H_, w_, row, col, band_fraction, tmp);
+    moments4Avx2(x_.data(), y_.data(), z_.data(), b_.data(), stride_, pad_, H_, w_, row, col,
+                 band_fraction, tmp);
     for (int l = 0; l < lanes; ++l) out[l] = tmp[l];
     return;
   }

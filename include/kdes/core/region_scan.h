@@ -19,7 +19,7 @@ struct RegionScanGrid {
   std::vector<float> x, y, z;  ///< column-major, width * height each
 };
 
-void scanRegion(const RegionScanGrid& g, const double p0[3], double radius, int cmin, int cmax, int rmin, int rmax,
-                std::vector<int>& region, std::vector<float>& sqr_dist);
+void scanRegion(const RegionScanGrid& g, const double p0[3], double radius, int cmin, int cmax,
+                int rmin, int rmax, std::vector<int>& region, std::vector<float>& sqr_dist);
 
 }  // namespace kdes::core

@@ -33,7 +33,8 @@ class BandWindowGrid {
 
   /// Pixel (row-major index) point and band depth; unset pixels are NaN (never counted).
   void set(std::size_t pixel, float x, float y, float z, double band_depth) {
-    const std::size_t r = pixel / static_cast<std::size_t>(W_), c = pixel % static_cast<std::size_t>(W_);
+    const std::size_t r = pixel / static_cast<std::size_t>(W_),
+                      c = pixel % static_cast<std::size_t>(W_);
     const std::size_t k = r * stride_ + c + static_cast<std::size_t>(pad_);
     x_[k] = x, y_[k] = y, z_[k] = z, b_[k] = band_depth;
   }

@@ -1,5 +1,6 @@
 #pragma once
 #include "kdes/core/sampling.h"
+#include "kdes/core/sorted_sampler.h"
 #include "kdes/features/impl/cloud_kdes_base.hpp"
 #include "kdes/features/kpca_shape.h"
 
@@ -32,6 +33,8 @@ void KPCAShape<PointInT, PointOutT>::computeFeature(PointCloudOut& output) {
     std::vector<int> region;
     std::vector<float> sqr;
     Eigen::Matrix3Xd pts;
+    core::SortedSampler sampler;
+    std::vector<int> pick;
 #pragma omp for schedule(dynamic, 4)
     for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(K); ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
@@ -41,8 +44,8 @@ void KPCAShape<PointInT, PointOutT>::computeFeature(PointCloudOut& output) {
       this->gatherRegion(i, this->search_radius_, region, sqr);
       const int n = static_cast<int>(region.size());
       if (n < std::max(1, min_points_)) continue;
-      const std::vector<int> pick = core::sampleWithoutReplacement(
-          n, max_points_ == 0 ? n : max_points_, core::deriveSeed(this->seed_, static_cast<std::uint64_t>(s)));
+      sampler.sample(n, max_points_ == 0 ? n : max_points_,
+                     core::deriveSeed(this->seed_, static_cast<std::uint64_t>(s)), pick);
       pts.resize(3, static_cast<Eigen::Index>(pick.size()));
       for (std::size_t k = 0; k < pick.size(); ++k) {
         const PointInT& q = surf[region[pick[k]]];

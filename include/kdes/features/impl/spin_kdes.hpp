@@ -4,6 +4,7 @@
 #include "kdes/core/basis.h"
 #include "kdes/core/kernels.h"
 #include "kdes/core/sampling.h"
+#include "kdes/core/sorted_sampler.h"
 #include "kdes/features/impl/cloud_kdes_base.hpp"
 #include "kdes/features/spin_kdes.h"
 
@@ -95,6 +96,8 @@ void SpinKDES<PointInT, PointNT, PointOutT>::computeFeature(PointCloudOut& outpu
     std::vector<float> sqr, pts, nrm;
     core::SpinAttributes attrs;
     core::SpinKernelMap::Workspace ws;
+    core::SortedSampler sampler;
+    std::vector<int> pick;
 #pragma omp for schedule(dynamic, 4)
     for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(K); ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
@@ -113,8 +116,8 @@ void SpinKDES<PointInT, PointNT, PointOutT>::computeFeature(PointCloudOut& outpu
       }
       const int count = static_cast<int>(region.size());
       if (count < min_points_) continue;
-      const std::vector<int> pick = core::sampleWithoutReplacement(
-          count, max_points_ == 0 ? count : max_points_, core::deriveSeed(this->seed_, static_cast<std::uint64_t>(s)));
+      sampler.sample(count, max_points_ == 0 ? count : max_points_,
+                     core::deriveSeed(this->seed_, static_cast<std::uint64_t>(s)), pick);
       // Packed points and normals of the sample (a NaN normal as the zero vector), then all
       // attributes at once (core::spinAttributes, identical to spinAttribute per point).
       const int np = static_cast<int>(pick.size());
