@@ -375,10 +375,67 @@ SpinKernelMap::SpinKernelMap(const SpinKernelParams& params, const KernelPCAProj
 
 namespace {
 
+inline int alphaStride(int n_alpha) { return (n_alpha + 7) & ~7; }
+
+// alpha[c * n + p] = scratch[p * alphaStride(n_alpha) + c] for c < n_alpha, p < n.
+void transposeAlphaScalar(const float* scratch, int p_begin, int n, int n_alpha, float* alpha) {
+  const std::size_t S = static_cast<std::size_t>(alphaStride(n_alpha)), N = static_cast<std::size_t>(n);
+  for (int c = 0; c < n_alpha; ++c) {
+    float* dst = alpha + static_cast<std::size_t>(c) * N;
+    for (int p = p_begin; p < n; ++p) dst[p] = scratch[static_cast<std::size_t>(p) * S + static_cast<std::size_t>(c)];
+  }
+}
+
+#ifdef KDES_SPIN_X86
+// 8 x 8 blocks transposed in registers (pure data movement).
+__attribute__((target("avx2"))) void transposeAlphaAvx2(const float* scratch, int n, int n_alpha, float* alpha) {
+  const std::size_t S = static_cast<std::size_t>(alphaStride(n_alpha)), N = static_cast<std::size_t>(n);
+  int p0 = 0;
+  for (; p0 + 8 <= n; p0 += 8) {
+    for (int c0 = 0; c0 < n_alpha; c0 += 8) {
+      const float* src = scratch + static_cast<std::size_t>(p0) * S + static_cast<std::size_t>(c0);
+      __m256 r0 = _mm256_loadu_ps(src), r1 = _mm256_loadu_ps(src + S), r2 = _mm256_loadu_ps(src + 2 * S),
+             r3 = _mm256_loadu_ps(src + 3 * S), r4 = _mm256_loadu_ps(src + 4 * S), r5 = _mm256_loadu_ps(src + 5 * S),
+             r6 = _mm256_loadu_ps(src + 6 * S), r7 = _mm256_loadu_ps(src + 7 * S);
+      const __m256 t0 = _mm256_unpacklo_ps(r0, r1), t1 = _mm256_unpackhi_ps(r0, r1), t2 = _mm256_unpacklo_ps(r2, r3),
+                   t3 = _mm256_unpackhi_ps(r2, r3), t4 = _mm256_unpacklo_ps(r4, r5), t5 = _mm256_unpackhi_ps(r4, r5),
+                   t6 = _mm256_unpacklo_ps(r6, r7), t7 = _mm256_unpackhi_ps(r6, r7);
+      const __m256 u0 = _mm256_shuffle_ps(t0, t2, 0x44), u1 = _mm256_shuffle_ps(t0, t2, 0xEE),
+                   u2 = _mm256_shuffle_ps(t1, t3, 0x44), u3 = _mm256_shuffle_ps(t1, t3, 0xEE),
+                   u4 = _mm256_shuffle_ps(t4, t6, 0x44), u5 = _mm256_shuffle_ps(t4, t6, 0xEE),
+                   u6 = _mm256_shuffle_ps(t5, t7, 0x44), u7 = _mm256_shuffle_ps(t5, t7, 0xEE);
+      __m256 out[8];
+      out[0] = _mm256_permute2f128_ps(u0, u4, 0x20);
+      out[1] = _mm256_permute2f128_ps(u1, u5, 0x20);
+      out[2] = _mm256_permute2f128_ps(u2, u6, 0x20);
+      out[3] = _mm256_permute2f128_ps(u3, u7, 0x20);
+      out[4] = _mm256_permute2f128_ps(u0, u4, 0x31);
+      out[5] = _mm256_permute2f128_ps(u1, u5, 0x31);
+      out[6] = _mm256_permute2f128_ps(u2, u6, 0x31);
+      out[7] = _mm256_permute2f128_ps(u3, u7, 0x31);
+      const int cn = std::min(8, n_alpha - c0);
+      for (int l = 0; l < cn; ++l)
+        _mm256_storeu_ps(alpha + static_cast<std::size_t>(c0 + l) * N + static_cast<std::size_t>(p0), out[l]);
+    }
+  }
+  transposeAlphaScalar(scratch, p0, n, n_alpha, alpha);
+}
+#endif
+
+void transposeAlpha(const float* scratch, int n, int n_alpha, float* alpha) {
+#ifdef KDES_SPIN_X86
+  if (haveAvx2()) {
+    transposeAlphaAvx2(scratch, n, n_alpha, alpha);
+    return;
+  }
+#endif
+  transposeAlphaScalar(scratch, 0, n, n_alpha, alpha);
+}
+
 // alpha[c][p] = cubic interpolation of the table at beta_p; sigma[q][p] = (U_e^T s_eta)(U_z^T s_zeta)
 // for each used pair q. Row-major over points so the later dot products run along p. The
 // eta / zeta kernels, their factor-basis products and the pair products run along p too
-// (rows of n floats in `scratch`, max(2 nx + 2 ny, n_alpha) n of them; the scratch first
+// (rows of n floats in `scratch`, max(2 nx + 2 ny, n_alpha rounded up to 8) n of them; the scratch first
 // holds alpha point-major), so they vectorise across points;
 // each value is computed with the same operations in the same order as point by point.
 __attribute__((target_clones("avx2", "default"))) void factorRows(
@@ -400,18 +457,13 @@ __attribute__((target_clones("avx2", "default"))) void factorRows(
     const float* r1 = r0 + n_alpha;
     const float* r2 = r1 + n_alpha;
     const float* r3 = r2 + n_alpha;
-    // Point-major into the scratch (contiguous, vectorises over c), transposed below.
-    float* ap = scratch + static_cast<std::size_t>(p) * n_alpha;
+    // Point-major into the scratch (contiguous, vectorises over c; row stride n_alpha
+    // rounded up to 8), transposed below.
+    float* ap = scratch + static_cast<std::size_t>(p) * alphaStride(n_alpha);
     for (int c = 0; c < n_alpha; ++c) ap[c] = w0 * r0[c] + w1 * r1[c] + w2 * r2[c] + w3 * r3[c];
   }
   const std::size_t N = static_cast<std::size_t>(n);
-  for (std::size_t p0 = 0; p0 < N; p0 += 16) {  // blocked transpose into alpha[c][p]
-    const std::size_t p1 = std::min(N, p0 + 16);
-    for (int c = 0; c < n_alpha; ++c) {
-      float* dst = alpha + static_cast<std::size_t>(c) * N;
-      for (std::size_t p = p0; p < p1; ++p) dst[p] = scratch[p * n_alpha + c];
-    }
-  }
+  transposeAlpha(scratch, n, n_alpha, alpha);
   float* ex = scratch;       // nx rows: s_eta
   float* ez = ex + nx * N;   // ny rows: s_zeta
   float* pe = ez + ny * N;   // nx rows: U_e^T s_eta
@@ -476,7 +528,7 @@ void SpinKernelMap::describe(const SpinAttributes& attrs, float* out, Workspace&
   ws.alpha.resize(static_cast<std::size_t>(n_alpha_) * n);
   ws.sigma.resize(static_cast<std::size_t>(n_pairs_) * n);
   ws.coords.resize(ns);
-  ws.a.resize(static_cast<std::size_t>(std::max(2 * (params_.n_eta + params_.n_zeta), n_alpha_)) *
+  ws.a.resize(static_cast<std::size_t>(std::max(2 * (params_.n_eta + params_.n_zeta), alphaStride(n_alpha_))) *
               n);  // factorRows' scratch
   factorRows(attrs.sin_beta.data(), attrs.cos_beta.data(), attrs.eta.data(), attrs.zeta.data(), n, alpha_table_.data(),
              n_alpha_, table_intervals_, x_.data(), params_.n_eta, y_.data(), params_.n_zeta,
