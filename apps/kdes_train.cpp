@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
   std::string dir, protocol, label, descriptors, report_dir, json_file, model_file, block_norm = "l2", block_weights;
   int trials = 10, threads = 0, max_categories = 0;
   std::uint64_t seed = 1;
-  bool combine = false;
+  bool combine = false, train_cv = false;
   app.add_option("FEATURES_DIR", dir, "output folder of kdes_extract (or its features.h5)")->required();
   app.add_option("--protocol", protocol, "evaluation protocol (none: train on every frame and save the model)")
       ->check(CLI::IsMember({"instance-lso", "instance-acf", "category", "category-subsampled", "greedy"}));
@@ -48,6 +48,8 @@ int main(int argc, char** argv) {
   app.add_option("--block-weights", block_weights,
                  "combined descriptors: NAME=W,... multiplies each block after the block normalisation "
                  "(unlisted blocks 1), or auto: chosen by cross-validation on the training frames (folds by video)");
+  app.add_flag("--train-cv", train_cv,
+               "also score each method by cross-validation on the training frames only (one video held out at a time)");
   app.add_option("--threads", threads, "threads (0 = all cores)");
   if (int rc = app::parse(app, argc, argv); rc >= 0) return rc;
   auto err = [](const std::string& m) { std::cerr << "kdes_train: " << m << "\n"; };
@@ -121,6 +123,7 @@ int main(int argc, char** argv) {
     eo.descriptors = chosen;
     eo.combine = combine;
     eo.classifier = cp;
+    eo.train_cv = train_cv;
     eo.log = [](const std::string& m) { std::cerr << m << "\n"; };
     try {
       const eval::EvaluationReport rep = eval::evaluate(store, eo);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -47,7 +48,7 @@ std::string pctSd(const MeanSd& m) { return m.n > 1 ? pct(m.mean) + " +- " + pct
 // Trains and tests one method on every split.
 MethodResult runMethod(const pipeline::FeatureStore& store, const std::vector<std::string>& descs,
                        const std::vector<Split>& splits, LabelKind label, const std::vector<std::string>& classes,
-                       const pipeline::ClassifierParams& params) {
+                       const pipeline::ClassifierParams& params, bool train_cv) {
   MethodResult r;
   r.name = methodName(descs);
   r.descriptors = descs;
@@ -65,6 +66,33 @@ MethodResult runMethod(const pipeline::FeatureStore& store, const std::vector<st
     pipeline::ObjectClassifier clf(params);
     clf.fit(columns(store, descs, s.train), descs, ytr, groups);
     if (descs.size() > 1) r.block_weights.push_back(clf.blockWeights());
+    if (train_cv) {  // folds by video inside the training frames; the test frames are not touched
+      std::vector<int> vids(groups);
+      std::sort(vids.begin(), vids.end());
+      vids.erase(std::unique(vids.begin(), vids.end()), vids.end());
+      long correct = 0, total = 0;
+      for (int v : vids) {
+        std::vector<int> tr, va;
+        std::vector<std::string> ytr2, yva;
+        std::vector<int> g2;
+        for (std::size_t k = 0; k < s.train.size(); ++k)
+          if (groups[k] == v) {
+            va.push_back(s.train[k]);
+            yva.push_back(ytr[k]);
+          } else {
+            tr.push_back(s.train[k]);
+            ytr2.push_back(ytr[k]);
+            g2.push_back(groups[k]);
+          }
+        if (std::set<std::string>(ytr2.begin(), ytr2.end()).size() < 2) continue;
+        pipeline::ObjectClassifier inner(params);
+        inner.fit(columns(store, descs, tr), descs, ytr2, g2);
+        const auto p = inner.predict(columns(store, descs, va));
+        for (std::size_t k = 0; k < p.size(); ++k) correct += p[k] == yva[k];
+        total += static_cast<long>(p.size());
+      }
+      r.train_cv.push_back(total > 0 ? static_cast<double>(correct) / total : std::nan(""));
+    }
     for (const auto& n : clf.notes())
       if (std::find(r.notes.begin(), r.notes.end(), n) == r.notes.end() && r.notes.size() < 20) r.notes.push_back(n);
     const auto pred = clf.predict(columns(store, descs, s.test));
@@ -74,6 +102,7 @@ MethodResult runMethod(const pipeline::FeatureStore& store, const std::vector<st
     if (s.num_categories > 0) by_n[s.num_categories].push_back(c.accuracy());
   }
   r.summary = meanSd(r.accuracy);
+  if (!r.train_cv.empty()) r.train_cv_summary = meanSd(r.train_cv);
   if (by_n.size() > 1)
     for (const auto& [n, acc] : by_n) {
       r.curve_n.push_back(n);
@@ -114,12 +143,14 @@ EvaluationReport evaluate(const pipeline::FeatureStore& store, const EvaluationO
 
   if (!greedy) {
     for (const auto& d : descs) {
-      rep.results.push_back(runMethod(store, {d}, rep.splits, rep.label, classes, opt.classifier));
-      log("  " + d + ": " + pctSd(rep.results.back().summary) + " %");
+      rep.results.push_back(runMethod(store, {d}, rep.splits, rep.label, classes, opt.classifier, opt.train_cv));
+      log("  " + d + ": " + pctSd(rep.results.back().summary) + " %" +
+          (opt.train_cv ? " (training cv " + pctSd(rep.results.back().train_cv_summary) + " %)" : ""));
     }
     if (opt.combine && descs.size() > 1) {
-      rep.results.push_back(runMethod(store, descs, rep.splits, rep.label, classes, opt.classifier));
-      log("  " + rep.results.back().name + ": " + pctSd(rep.results.back().summary) + " %");
+      rep.results.push_back(runMethod(store, descs, rep.splits, rep.label, classes, opt.classifier, opt.train_cv));
+      log("  " + rep.results.back().name + ": " + pctSd(rep.results.back().summary) + " %" +
+          (opt.train_cv ? " (training cv " + pctSd(rep.results.back().train_cv_summary) + " %)" : ""));
       for (std::size_t i = 0; i < rep.results.back().block_weights.size(); ++i)
         log("    block weights, " + rep.splits[i].name + ": " + pipeline::formatBlockWeights(rep.results.back().block_weights[i]));
     }
@@ -131,7 +162,7 @@ EvaluationReport evaluate(const pipeline::FeatureStore& store, const EvaluationO
       for (const auto& d : left) {
         std::vector<std::string> trial = chosen;
         trial.push_back(d);
-        MethodResult r = runMethod(store, trial, rep.splits, rep.label, classes, opt.classifier);
+        MethodResult r = runMethod(store, trial, rep.splits, rep.label, classes, opt.classifier, opt.train_cv);
         if (r.summary.mean > best.summary.mean) best = std::move(r);
       }
       const std::string added = best.descriptors.back();
@@ -174,6 +205,11 @@ nlohmann::json toJson(const EvaluationReport& r) {
       jm["curve"].push_back({{"num_categories", m.curve_n[i]}, {"mean", m.curve[i].mean}, {"sd", m.curve[i].sd}});
     if (!m.notes.empty()) jm["notes"] = m.notes;
     for (const auto& w : m.block_weights) jm["block_weights"].push_back(w);
+    if (!m.train_cv.empty()) {
+      jm["train_cv"] = m.train_cv;
+      jm["train_cv_mean"] = m.train_cv_summary.mean;
+      jm["train_cv_sd"] = m.train_cv_summary.sd;
+    }
     j["results"].push_back(jm);
   }
   if (!r.greedy_order.empty()) {
@@ -196,8 +232,10 @@ std::string summaryTable(const EvaluationReport& r) {
   std::snprintf(buf, sizeof buf, "  %-*s  %s\n", static_cast<int>(w), "descriptors", "accuracy %");
   os << buf;
   for (const auto& m : r.results) {
-    std::snprintf(buf, sizeof buf, "  %-*s  %s\n", static_cast<int>(w), m.name.c_str(), pctSd(m.summary).c_str());
+    std::snprintf(buf, sizeof buf, "  %-*s  %s", static_cast<int>(w), m.name.c_str(), pctSd(m.summary).c_str());
     os << buf;
+    if (!m.train_cv.empty()) os << "   (training cv " << pctSd(m.train_cv_summary) << ")";
+    os << "\n";
     if (!m.block_weights.empty())
       os << "    block weights" << (m.block_weights.size() > 1 ? " (first split)" : "") << ": "
          << pipeline::formatBlockWeights(m.block_weights.front()) << "\n";
@@ -218,13 +256,21 @@ std::vector<std::string> writeReport(const EvaluationReport& r, const std::strin
   if (!r.splits.empty()) md << " (first split: " << r.splits[0].train.size() << " training and " << r.splits[0].test.size() << " test frames)";
   md << ".\n\n";
   // Table laid out like the papers' (descriptor rows, accuracy column: mean +- sd over trials).
-  md << "| descriptors | " << (category ? "category" : "instance") << " accuracy (%) | per split |\n|---|---|---|\n";
+  bool any_cv = false;
+  for (const auto& m : r.results) any_cv = any_cv || !m.train_cv.empty();
+  md << "| descriptors | " << (category ? "category" : "instance") << " accuracy (%) | per split |"
+     << (any_cv ? " training cv (%) |\n|---|---|---|---|\n" : "\n|---|---|---|\n");
   for (const auto& m : r.results) {
     std::string per;
     for (double a : m.accuracy) per += (per.empty() ? "" : ", ") + pct(a);
     if (m.accuracy.size() > 12) per = std::to_string(m.accuracy.size()) + " splits";
-    md << "| " << m.name << " | " << pctSd(m.summary) << " | " << per << " |\n";
+    md << "| " << m.name << " | " << pctSd(m.summary) << " | " << per << " |";
+    if (any_cv) md << " " << (m.train_cv.empty() ? std::string("-") : pctSd(m.train_cv_summary)) << " |";
+    md << "\n";
   }
+  if (any_cv)
+    md << "\nTraining cv: each split's training frames only, one video held out at a time (the criterion "
+          "for choosing settings; the test frames take no part).\n";
   md << "\n";
   bool any_weights = false;
   for (const auto& m : r.results) any_weights = any_weights || !m.block_weights.empty();

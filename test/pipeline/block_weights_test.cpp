@@ -229,6 +229,7 @@ TEST(BlockWeights, AutoNeverLooksAtTestFrames) {
   eo.combine = true;
   eo.classifier.auto_block_weights = true;
   eo.classifier.block_weight_grid = {0.25, 0.5, 1, 2, 4};
+  eo.train_cv = true;  // the training-only score must not see the test frames either
   const auto a = eval::evaluate(store(false), eo);
   const auto b = eval::evaluate(store(true), eo);
   ASSERT_EQ(a.results.size(), 3u);
@@ -237,6 +238,12 @@ TEST(BlockWeights, AutoNeverLooksAtTestFrames) {
   EXPECT_EQ(a.results[2].block_weights[0], b.results[2].block_weights[0]);
   EXPECT_GT(a.results[2].block_weights[0].at("spin"), a.results[2].block_weights[0].at("size"));
   EXPECT_GT(a.results[2].summary.mean, b.results[2].summary.mean + 0.2);  // the test really changed
+  for (std::size_t m = 0; m < a.results.size(); ++m) {
+    ASSERT_EQ(a.results[m].train_cv.size(), 1u);
+    EXPECT_EQ(a.results[m].train_cv, b.results[m].train_cv) << a.results[m].name;
+  }
+  EXPECT_GT(a.results[0].train_cv[0], 0.6);   // spin separates the classes across videos
+  EXPECT_LT(a.results[1].train_cv[0], 0.6);   // size is noise (3 classes: chance 1/3)
   // ... and the weights are reported in the JSON.
   const auto j = eval::toJson(a);
   EXPECT_EQ(j["results"][2]["block_weights"][0]["spin"].get<double>(), a.results[2].block_weights[0].at("spin"));

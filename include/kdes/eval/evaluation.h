@@ -26,6 +26,10 @@ struct EvaluationOptions {
   std::vector<std::string> descriptors;   ///< empty: every descriptor in the store
   bool combine = false;                   ///< also the concatenation of all chosen descriptors
   pipeline::ClassifierParams classifier;
+  /// Also score every method by cross-validation on each split's TRAINING frames only
+  /// (folds by video: train on the other videos, validate on one; e.g. instance-lso:
+  /// video 1 -> 4 and 4 -> 1): the criterion for choosing settings without the test set.
+  bool train_cv = false;
   std::function<void(const std::string&)> log;
 };
 
@@ -42,6 +46,10 @@ struct MethodResult {
   /// Several descriptors: the block weights used in each split (given, or chosen by
   /// cross-validation on that split's training frames, folds by video).
   std::vector<std::map<std::string, double>> block_weights;
+  /// train_cv: per split, the fraction of training frames classified correctly when
+  /// their video is held out (folds by video), and its mean +- sd over splits.
+  std::vector<double> train_cv;
+  MeanSd train_cv_summary;
 };
 
 struct EvaluationReport {
