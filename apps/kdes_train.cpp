@@ -2,7 +2,9 @@
 // protocols, write reports, and save a trained recogniser.
 #include <omp.h>
 
+#include <cmath>
 #include <filesystem>
+#include <sstream>
 
 #include "app_common.h"
 #include "kdes/eval/evaluation.h"
@@ -25,7 +27,7 @@ int main(int argc, char** argv) {
       "  kdes_train out/features --descriptors depth --block-weights spin=2,depth-lbp=0.5 --save-model m.h5\n"
       "Protocols: instance-lso, instance-acf, category, category-subsampled, greedy.\n"
       "Exit codes: 0 ok, 1 usage, 2 input error.");
-  std::string dir, protocol, label, descriptors, report_dir, json_file, model_file, block_norm = "l2", block_weights;
+  std::string dir, protocol, label, descriptors, report_dir, json_file, model_file, block_norm = "l2", block_weights, weight_grid;
   int trials = 10, threads = 0, max_categories = 0;
   std::uint64_t seed = 1;
   bool combine = false, train_cv = false;
@@ -48,6 +50,7 @@ int main(int argc, char** argv) {
   app.add_option("--block-weights", block_weights,
                  "combined descriptors: NAME=W,... multiplies each block after the block normalisation "
                  "(unlisted blocks 1), or auto: chosen by cross-validation on the training frames (folds by video)");
+  app.add_option("--block-weight-grid", weight_grid, "with --block-weights auto: the candidate weights (default 0.5,1,2)");
   app.add_flag("--train-cv", train_cv,
                "also score each method by cross-validation on the training frames only (one video held out at a time)");
   app.add_option("--threads", threads, "threads (0 = all cores)");
@@ -94,6 +97,29 @@ int main(int argc, char** argv) {
   cp.block_normalization = block_norm;
   if (block_weights == "auto") {
     cp.auto_block_weights = true;
+    if (!weight_grid.empty()) {
+      cp.block_weight_grid.clear();
+      std::stringstream ss(weight_grid);
+      std::string item;
+      while (std::getline(ss, item, ',')) {
+        std::size_t used = 0;
+        double v = 0;
+        try {
+          v = std::stod(item, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != item.size() || !std::isfinite(v) || v <= 0) {
+          err("--block-weight-grid: \"" + item + "\" is not a number > 0");
+          return app::kUsage;
+        }
+        cp.block_weight_grid.push_back(v);
+      }
+      if (cp.block_weight_grid.empty()) {
+        err("--block-weight-grid: empty list");
+        return app::kUsage;
+      }
+    }
   } else if (!block_weights.empty()) {
     try {
       cp.block_weights = pipeline::parseBlockWeights(block_weights, chosen);
