@@ -7,6 +7,7 @@
 // Thresholds: see the constants below and docs/results.md (full protocol figures).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <string>
 
@@ -36,6 +37,8 @@ constexpr double kMinGradient = 58, kMinLBP = 52, kMinSize = 49, kMinSpin = 68, 
 // l2 block normalisation (the default) must not cost more than 3 test images against the
 // plain concatenation (full protocol: within 0.6 points either way).
 constexpr double kMaxL2Loss = 3.4;
+// Automatic block weights must not cost more than 2 test images against equal blocks.
+constexpr double kMaxAutoLoss = 2.3;
 
 // Extracts the reduced sample once for all tests of this file.
 class RealSample : public ::testing::Test {
@@ -81,8 +84,10 @@ class RealSample : public ::testing::Test {
   }
 
   // Accuracy (%) by method name ("depth-gradient", ..., "combined(...)").
-  static std::map<std::string, double> evaluate(const std::string& block_normalization) {
+  static std::map<std::string, double> evaluate(const std::string& block_normalization, bool auto_weights = false,
+                                                std::map<std::string, double>* weights = nullptr) {
     eval::EvaluationOptions eo;
+    eo.classifier.auto_block_weights = auto_weights;
     eo.protocol = "instance-lso";
     eo.descriptors = {"depth-gradient", "depth-lbp", "size", "spin"};
     eo.combine = true;
@@ -91,7 +96,10 @@ class RealSample : public ::testing::Test {
     eo.log = [](const std::string&) {};
     const eval::EvaluationReport rep = eval::evaluate(*store_, eo);
     std::map<std::string, double> acc;
-    for (const auto& r : rep.results) acc[r.descriptors.size() > 1 ? "joint" : r.name] = 100.0 * r.summary.mean;
+    for (const auto& r : rep.results) {
+      acc[r.descriptors.size() > 1 ? "joint" : r.name] = 100.0 * r.summary.mean;
+      if (weights && r.descriptors.size() > 1 && !r.block_weights.empty()) *weights = r.block_weights.front();
+    }
     return acc;
   }
 
@@ -132,4 +140,20 @@ TEST_F(RealSample, L2BlockNormalizationCostsNothingOnJointDepth) {
   const double none = evaluate("none").at("joint");
   std::cout << "  joint depth: l2 " << l2 << " %, none " << none << " %\n";
   EXPECT_GE(l2, none - kMaxL2Loss);
+}
+
+// --block-weights auto (chosen on videos 1 <-> 4 only): spin, the strongest depth block,
+// gets the largest weight, and the joint row is not worse than equal blocks by more than
+// 2 test images (full protocol: +2.6 points over 3 codebook seeds, docs/results.md).
+TEST_F(RealSample, AutoBlockWeightsFavourSpin) {
+  std::map<std::string, double> w;
+  const double equal = evaluate("l2").at("joint");
+  const double weighted = evaluate("l2", true, &w).at("joint");
+  std::cout << "  joint depth: equal blocks " << equal << " %, auto weights " << weighted << " % ("
+            << pipeline::formatBlockWeights(w) << ")\n";
+  ASSERT_EQ(w.size(), 4u);
+  for (const char* d : {"depth-gradient", "depth-lbp", "size"}) EXPECT_GE(w.at("spin"), w.at(d)) << d;
+  EXPECT_GT(w.at("spin"), std::min({w.at("depth-gradient"), w.at("depth-lbp"), w.at("size")}));
+  EXPECT_GE(weighted, equal - kMaxAutoLoss);
+  EXPECT_GE(weighted, kMinJoint);
 }
