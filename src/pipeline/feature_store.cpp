@@ -159,8 +159,11 @@ FeatureStore FeatureStore::load(const std::string& path) {
              frame = a.getInts("frames/frame", n);
   for (long i = 0; i < n; ++i) s.frames.push_back({cats[i], inst[i], video[i], frame[i]});
   for (const auto& name : a.names("features/")) {
-    const Eigen::MatrixXf m = a.getMatrix<Eigen::MatrixXf>(name, n, -1);
-    s.features[name.substr(9)] = m.transpose();
+    // n x dim row-major in the file = dim x n column-major in memory: one copy, no
+    // transposed temporary (the store plus the archive, not three copies, while loading).
+    const auto& e = a.matrixEntry(name, io::ModelArchive::EntryKind::MatrixF32, n, -1);
+    const auto dim = static_cast<Eigen::Index>(e.shape[1]);
+    s.features[name.substr(9)] = Eigen::Map<const Eigen::MatrixXf>(e.f32.data(), dim, n);
   }
   s.failed_frames = a.getStrings("failures/frames");
   s.failure_reasons = a.getStrings("failures/reasons");
