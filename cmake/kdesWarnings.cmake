@@ -9,7 +9,13 @@ if(KDES_WERROR)
 endif()
 
 if(KDES_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # EIGEN_MALLOC_ALREADY_ALIGNED=1: Eigen stops trusting glibc's 16-byte malloc alignment
+  # when it sees __SANITIZE_ADDRESS__ and switches to its offset-storing handmade allocator;
+  # Debian's PCL (not instrumented) keeps plain malloc/free, so an aligned_allocator vector
+  # grown by our code and freed inside libpcl_features becomes an invalid free. Pinning the
+  # macro keeps both sides on the same allocator, as in the Release build.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+                      -DEIGEN_MALLOC_ALREADY_ALIGNED=1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
