@@ -107,15 +107,18 @@ int localKernelEigenvalues(const Eigen::Matrix3Xd& points, double gamma, const L
   std::vector<double> w;
   std::vector<double> fact(D + 1, 1.0);
   for (int q = 1; q <= D; ++q) fact[q] = fact[q - 1] * q;
-  for (int deg = 0; deg <= D; ++deg)
+  ei.reserve(m), ej.reserve(m), ek.reserve(m), w.reserve(m);
+  for (int deg = 0; deg <= D; ++deg) {
+    const double scale = std::pow(2.0 * gamma, deg);  // once per degree (same value)
     for (int i = deg; i >= 0; --i)
       for (int j = deg - i; j >= 0; --j) {
         const int k = deg - i - j;
         ei.push_back(i);
         ej.push_back(j);
         ek.push_back(k);
-        w.push_back(std::sqrt(std::pow(2.0 * gamma, deg) / (fact[i] * fact[j] * fact[k])));
+        w.push_back(std::sqrt(scale / (fact[i] * fact[j] * fact[k])));
       }
+  }
   // G = Phi^T Phi with Phi(a, f) = g_a w_f s_a^alpha_f, g_a = exp(-gamma |s_a|^2): entry
   // (f, f') = w_f w_f' mu(alpha_f + alpha_f'), from the g^2-weighted moments mu of total
   // degree <= 2D (n x C(2D + 3, 3) work instead of n x m^2; layout above).
