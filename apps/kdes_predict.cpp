@@ -2,8 +2,10 @@
 // recogniser trained by kdes_train.
 #include <omp.h>
 
+#include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <iomanip>
 #include <map>
@@ -101,8 +103,14 @@ int main(int argc, char** argv) {
                        [in, dataset_axes, &rec, stem] {
                          pcl::PointCloud<pcl::PointXYZRGB> cloud;
                          if (!fs::exists(in)) throw io::FrameError(io::FrameError::Kind::MissingFile, in, "file does not exist");
-                         if (pcl::io::loadPCDFile(in, cloud) < 0)
+                         // Read the untyped cloud first: PCL's typed conversion indexes
+                         // point 0 of an empty cloud (undefined behaviour in PCL 1.13).
+                         pcl::PCLPointCloud2 blob;
+                         if (pcl::io::loadPCDFile(in, blob) < 0)
                            throw io::FrameError(io::FrameError::Kind::CorruptImage, in, "not a readable PCD file");
+                         if (static_cast<std::uint64_t>(blob.width) * blob.height == 0 || blob.data.empty())
+                           throw io::FrameError(io::FrameError::Kind::CorruptImage, in, "PCD file holds no points");
+                         pcl::fromPCLPointCloud2(blob, cloud);
                          if (dataset_axes)
                            for (auto& p : cloud) {
                              const float x = p.x, y = p.y, z = p.z;
