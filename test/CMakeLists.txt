@@ -28,10 +28,14 @@ foreach(f ${test_decls})
   include(${f})
 endforeach()
 
-# Install into a temporary prefix and build a consumer project against it.
-add_test(NAME install_and_consume
-  COMMAND ${CMAKE_COMMAND} -DKDES_BINARY_DIR=${PROJECT_BINARY_DIR}
-          -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
-          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
-set_tests_properties(install_and_consume PROPERTIES TIMEOUT 900)
+# Install into a temporary prefix and build a consumer project against it. Not in the
+# sanitizer build: the consumer is an ordinary (uninstrumented) project, and linking it to
+# an ASan-instrumented libkdes is not a configuration users have; the Release pass tests it.
+if(NOT KDES_SANITIZE)
+  add_test(NAME install_and_consume
+    COMMAND ${CMAKE_COMMAND} -DKDES_BINARY_DIR=${PROJECT_BINARY_DIR}
+            -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+  set_tests_properties(install_and_consume PROPERTIES TIMEOUT 900)
+endif()
