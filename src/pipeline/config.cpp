@@ -1,8 +1,12 @@
 #include "kdes/pipeline/config.h"
 
+#include <cmath>
+#include <cstdint>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <stdexcept>
+#include <type_traits>
 
 #include "kdes/pooling/emk_defaults.h"
 
@@ -39,6 +43,40 @@ struct Writer {
   }
 };
 
+// Numbers are checked before conversion: nlohmann's get<int>() of 1e99 (or of 2^40) is a
+// float-to-int overflow, undefined behaviour (found by test/fuzz/fuzz_config). Integer
+// fields take JSON integers in the type's range, floating fields finite numbers in range,
+// booleans only true/false.
+template <class T>
+bool fitsArithmetic(const json& x) {
+  if constexpr (std::is_same_v<T, bool>) {
+    return x.is_boolean();
+  } else if constexpr (std::is_integral_v<T>) {
+    if (x.is_number_unsigned()) return x.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max());
+    if (x.is_number_integer()) {
+      const std::int64_t i = x.get<std::int64_t>();
+      if constexpr (std::is_signed_v<T>)
+        return i >= static_cast<std::int64_t>(std::numeric_limits<T>::min()) &&
+               i <= static_cast<std::int64_t>(std::numeric_limits<T>::max());
+      else
+        return i >= 0 && static_cast<std::uint64_t>(i) <= static_cast<std::uint64_t>(std::numeric_limits<T>::max());
+    }
+    return false;
+  } else {
+    if (!x.is_number()) return false;
+    const double d = x.get<double>();
+    return std::isfinite(d) && std::fabs(d) <= static_cast<double>(std::numeric_limits<T>::max());
+  }
+}
+template <class T>
+std::string arithmeticKind() {
+  if constexpr (std::is_same_v<T, bool>) return "true or false";
+  else if constexpr (std::is_integral_v<T>)
+    return "an integer in [" + std::to_string(std::numeric_limits<T>::min()) + ", " +
+           std::to_string(std::numeric_limits<T>::max()) + "]";
+  else return "a finite number";
+}
+
 struct Reader {
   const json& j;
   std::string path;
@@ -49,6 +87,10 @@ struct Reader {
     if (!j.contains(key)) return;
     const json& x = j.at(key);
     T parsed = v;
+    if constexpr (std::is_arithmetic_v<T>) {
+      if (!fitsArithmetic<T>(x))
+        throw std::invalid_argument("config: " + path + key + ": value " + x.dump() + " is not " + arithmeticKind<T>());
+    }
     try {
       parsed = x.get<T>();
     } catch (const std::exception&) {
