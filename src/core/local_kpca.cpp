@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace kdes::core {
@@ -62,7 +63,72 @@ __attribute__((target_clones("avx2", "default"))) void accumulateMoments(const E
   }
 }
 
+// Eigenvalues of the symmetric tridiagonal matrix (diagonal a, subdiagonal b; both are
+// overwritten, the eigenvalues left in a, unsorted) by implicit QR steps with Wilkinson
+// shifts, deflating an off-diagonal entry once it is below kDeflation * ||T||_inf.
+// Eigen's solver deflates relative to the neighbouring diagonal entries instead, so each
+// of the many tiny eigenvalues of a moment matrix (they fall geometrically with the
+// degree) converges to full relative precision: 30 % of KPCAShape's time went there.
+// Zeroing an entry moves each eigenvalue by at most its size (Weyl), so the eigenvalues of
+// K / n move by at most m * kDeflation * ||G|| / n <= 84e-10 (||G|| <= trace G <= n):
+// 100x below the series tolerance (1e-6) the fast path already accepts.
+// Returns false if a block failed to converge.
+constexpr double kDeflation = 1e-10;
+
+bool tridiagonalEigenvalues(double* a, double* b, int n) {
+  if (n <= 1) return true;
+  double norm = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const double row = std::fabs(a[i]) + (i > 0 ? std::fabs(b[i - 1]) : 0.0) + (i + 1 < n ? std::fabs(b[i]) : 0.0);
+    norm = std::max(norm, row);
+  }
+  const double tol = kDeflation * norm;
+  int h = n - 1;
+  int iterations = 0;
+  while (h > 0) {
+    if (std::fabs(b[h - 1]) <= tol) {  // a[h] has converged
+      --h;
+      continue;
+    }
+    int l = h - 1;
+    while (l > 0 && std::fabs(b[l - 1]) > tol) --l;
+    if (++iterations > 30 * n) return false;
+    // Wilkinson shift from the trailing 2 x 2 block of the unreduced block [l, h].
+    const double dd = 0.5 * (a[h - 1] - a[h]);
+    const double e = b[h - 1];
+    const double mu = a[h] - e * e / (dd + std::copysign(std::sqrt(dd * dd + e * e), dd));
+    double x = a[l] - mu, z = b[l];
+    for (int k = l; k < h; ++k) {
+      // Rotation (c, s) in the plane (k, k + 1) taking (x, z) to (r, 0): for k > l it
+      // removes the bulge at (k + 1, k - 1) left by the previous rotation.
+      const double r = std::sqrt(x * x + z * z);  // no overflow: |entries| <= n
+      const double c = r > 0.0 ? x / r : 1.0, s = r > 0.0 ? z / r : 0.0;
+      if (k > l) b[k - 1] = r;
+      const double ap = a[k], aq = a[k + 1], bk = b[k];
+      a[k] = c * c * ap + 2.0 * c * s * bk + s * s * aq;
+      a[k + 1] = s * s * ap - 2.0 * c * s * bk + c * c * aq;
+      b[k] = (c * c - s * s) * bk + c * s * (aq - ap);
+      if (k + 1 < h) {
+        x = b[k];
+        z = s * b[k + 1];  // the new bulge at (k + 2, k)
+        b[k + 1] *= c;
+      }
+    }
+  }
+  return true;
+}
+
 }  // namespace
+
+Eigen::VectorXd symmetricEigenvaluesAbsolute(const Eigen::MatrixXd& G) {
+  // Householder tridiagonalisation (Eigen; reads the lower triangle), then the QR above;
+  // Eigen's solver if a block does not converge.
+  Eigen::Tridiagonalization<Eigen::MatrixXd> tri(G);
+  Eigen::VectorXd a = tri.diagonal();
+  Eigen::VectorXd b = tri.subDiagonal();
+  if (tridiagonalEigenvalues(a.data(), b.data(), static_cast<int>(a.size()))) return a;
+  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(G, Eigen::EigenvaluesOnly).eigenvalues();
+}
 
 void localKernelEigenvaluesExact(const Eigen::Matrix3Xd& points, double gamma, const LocalKpcaOptions& o,
                                  float* out) {
@@ -131,9 +197,8 @@ int localKernelEigenvalues(const Eigen::Matrix3Xd& points, double gamma, const L
   Eigen::MatrixXd G(m, m);
   for (int f = 0; f < m; ++f)
     for (int h = 0; h <= f; ++h) G(f, h) = w[f] * w[h] * moment(ei[f] + ei[h], ej[f] + ej[h], ek[f] + ek[h]);
-  // The solver reads only the lower triangle.
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(G, Eigen::EigenvaluesOnly);
-  writeSorted(es.eigenvalues(), n, o, out);
+  // The solvers read only the lower triangle.
+  writeSorted(symmetricEigenvaluesAbsolute(G), n, o, out);
   return D;
 }
 

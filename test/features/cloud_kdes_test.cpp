@@ -7,9 +7,11 @@
 #include <pcl/io/pcd_io.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <random>
+#include <vector>
 
 #include "kdes/core/basis.h"
 #include "kdes/core/kernels.h"
@@ -392,6 +394,42 @@ TEST(LocalKpca, SeriesPathMatchesExactEigenvalues) {
         EXPECT_NEAR(exact[i], ref, 1e-6);
       }
     }
+  }
+}
+
+// The fast path's m x m solve deflates to absolute accuracy (m * 1e-10 * ||G||): against
+// Eigen's full-precision solver on graded matrices like the moment matrices (eigenvalues
+// falling geometrically), repeated eigenvalues, a diagonal matrix and tiny sizes.
+TEST(LocalKpca, AbsoluteAccuracyEigensolverMatchesEigen) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(-1, 1);
+  std::vector<Eigen::MatrixXd> cases;
+  for (int m : {1, 2, 3, 10, 35, 56, 84})
+    for (double grade : {1.0, 0.7, 0.3}) {
+      Eigen::MatrixXd P(std::max(m, 200), m);
+      for (int j = 0; j < m; ++j)
+        for (int i = 0; i < P.rows(); ++i) P(i, j) = U(rng) * std::pow(grade, j);
+      cases.push_back(P.transpose() * P);
+    }
+  cases.push_back(Eigen::MatrixXd::Identity(20, 20) * 3.0);
+  cases.push_back(Eigen::MatrixXd::Zero(5, 5));
+  Eigen::VectorXd d(30);
+  for (int i = 0; i < 30; ++i) d[i] = std::pow(0.5, i) * (i % 3 == 0 ? 1.0 : -1.0);
+  cases.push_back(d.asDiagonal());
+  Eigen::MatrixXd blocks = Eigen::MatrixXd::Zero(12, 12);  // two equal blocks: double eigenvalues
+  Eigen::MatrixXd B = Eigen::MatrixXd::Random(6, 6);
+  blocks.topLeftCorner(6, 6) = blocks.bottomRightCorner(6, 6) = B + B.transpose();
+  cases.push_back(blocks);
+  for (const Eigen::MatrixXd& G : cases) {
+    Eigen::MatrixXd lower = G.triangularView<Eigen::Lower>();  // the solver must read only the lower triangle
+    lower.triangularView<Eigen::StrictlyUpper>().setConstant(std::nan(""));
+    Eigen::VectorXd fast = kdes::core::symmetricEigenvaluesAbsolute(lower);
+    Eigen::VectorXd ref = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(G).eigenvalues();
+    ASSERT_EQ(fast.size(), ref.size());
+    std::sort(fast.data(), fast.data() + fast.size());
+    const double norm = G.cwiseAbs().rowwise().sum().maxCoeff();
+    const double bound = G.rows() * 1e-10 * norm + 1e-13 * norm;
+    for (int i = 0; i < ref.size(); ++i) EXPECT_NEAR(fast[i], ref[i], bound) << "m " << G.rows() << " i " << i;
   }
 }
 

@@ -30,6 +30,11 @@ struct LocalKpcaOptions {
 int localKernelEigenvalues(const Eigen::Matrix3Xd& points, double gamma, const LocalKpcaOptions& options,
                            float* out);
 
+/// Eigenvalues (unsorted) of the symmetric matrix whose lower triangle G holds, to an
+/// absolute accuracy of about m * 1e-10 * ||G||_inf (the fast path's m x m solve; tiny
+/// eigenvalues are not resolved to full relative precision, which is what makes it fast).
+Eigen::VectorXd symmetricEigenvaluesAbsolute(const Eigen::MatrixXd& G);
+
 /// The exact solver (n x n symmetric eigenvalues), for tests.
 void localKernelEigenvaluesExact(const Eigen::Matrix3Xd& points, double gamma, const LocalKpcaOptions& options,
                                  float* out);
