@@ -31,6 +31,16 @@ void setupGrid(Feature& f, int step, int window, std::uint64_t seed) {
   f.setSeed(seed);
 }
 
+// A cloud descriptor's keypoints at the package's position: reference pixel + 0.5 (0-based;
+// the package stores grid + 19.5 = 1-based reference pixel + 0.5, normalkdes_dense and
+// sizekdes_dense), so the EMK pyramid puts each keypoint in the package's cell (emk.h).
+template <class Cloud, class Feature>
+LocalDescriptors cloudLocalDescriptors(const Cloud& output, const Feature& est, int W, int H) {
+  LocalDescriptors d = toLocalDescriptors(output, est.getKeypointSurfaceIndices(), W, H);
+  d.positions.array() += 0.5f;
+  return d;
+}
+
 }  // namespace
 
 struct LocalExtractor::Impl {
@@ -91,7 +101,7 @@ FrameDescriptors LocalExtractor::extract(const io::RGBDFrame& frame) const {
       est.setInputCloud(cloud);
       pcl::PointCloud<SizeKDESSignature50> o;
       est.compute(o);
-      out.local[DescriptorType::Size] = toLocalDescriptors(o, est.getKeypointSurfaceIndices(), W, H);
+      out.local[DescriptorType::Size] = cloudLocalDescriptors(o, est, W, H);
     }
     if (has(types_, DescriptorType::KPCA)) {
       KPCAShape<pcl::PointXYZRGB> est;
@@ -103,7 +113,7 @@ FrameDescriptors LocalExtractor::extract(const io::RGBDFrame& frame) const {
       est.setInputCloud(cloud);
       pcl::PointCloud<KPCAShapeSignature50> o;
       est.compute(o);
-      out.local[DescriptorType::KPCA] = toLocalDescriptors(o, est.getKeypointSurfaceIndices(), W, H);
+      out.local[DescriptorType::KPCA] = cloudLocalDescriptors(o, est, W, H);
     }
     if (has(types_, DescriptorType::Spin)) {
       auto normals = std::make_shared<pcl::PointCloud<pcl::Normal>>();
@@ -145,7 +155,7 @@ FrameDescriptors LocalExtractor::extract(const io::RGBDFrame& frame) const {
       est.setInputNormals(normals);
       pcl::PointCloud<SpinKDESSignature200> o;
       est.compute(o);
-      out.local[DescriptorType::Spin] = toLocalDescriptors(o, est.getKeypointSurfaceIndices(), W, H);
+      out.local[DescriptorType::Spin] = cloudLocalDescriptors(o, est, W, H);
     }
   }
 

@@ -109,9 +109,13 @@ std::vector<double> EMK::levelWeights(const std::vector<int>& levels) {
 }
 
 int EMK::cellIndex(double x, double y, int width, int height, int p) {
+  // The package's rule (cksvd_emk: ceil(x / (W / p)) on its 1-based position x = v + 1):
+  // 0-based bin ceil((v + 1) p / extent) - 1, so bin k holds v + 1 in (k extent / p,
+  // (k + 1) extent / p]. Out-of-range bins are clamped (the package would give bin p at
+  // the far edge; see emk.h).
   auto bin = [p](double v, int extent) {
-    const double b = std::floor(v * p / extent);
-    if (!(b > 0)) return 0;  // negative (and NaN-free: positions are checked by the caller)
+    const double b = std::ceil((v + 1.0) * p / extent) - 1.0;
+    if (!(b > 0)) return 0;  // before the start (and NaN-free: positions are checked by the caller)
     return b >= p ? p - 1 : static_cast<int>(b);
   };
   return bin(y, height) * p + bin(x, width);

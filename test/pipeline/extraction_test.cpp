@@ -3,8 +3,10 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
+#include "kdes/features/cloud_grid.h"
 #include "kdes/io/model_archive.h"
 #include "kdes/pipeline/extraction.h"
+#include "kdes/pipeline/extractor.h"
 #include "test_utils.h"
 
 namespace fs = std::filesystem;
@@ -178,6 +180,36 @@ TEST(Extraction, UnwritableOutputIsAClearError) {
     FAIL();
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("file/out"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Extraction, CloudKeypointsSitAtThePackagesPositions) {
+  // normalkdes_dense / sizekdes_dense store a keypoint at 1-based reference pixel + 0.5; kdes
+  // passes the 0-based reference pixel + 0.5 to the pyramid (the EMK cell rule works on
+  // position + 1), so every cloud descriptor's position is a grid reference pixel + 0.5.
+  kdes::io::RGBDFrame f;
+  const int W = 77, H = 61;
+  f.depth = cv::Mat(H, W, CV_16UC1);
+  for (int r = 0; r < H; ++r)
+    for (int c = 0; c < W; ++c)
+      f.depth.at<std::uint16_t>(r, c) = static_cast<std::uint16_t>(700 + 0.02 * (c - 38) * (c - 38) + 3 * r);
+  f.top_left = cv::Point(290, 200);
+  f.has_location = true;
+  const std::vector<int> grid = kdes::denseCloudGrid(W, H, 8, 40);
+  LocalExtractor local(PipelineConfig(), parseDescriptorList("spin,size,kpca"));
+  const FrameDescriptors d = local.extract(f);
+  for (const char* name : {"spin", "size", "kpca"}) {
+    const kdes::LocalDescriptors& ld = d.local.at(parseDescriptorList(name).at(0));
+    ASSERT_EQ(ld.size(), static_cast<Eigen::Index>(grid.size())) << name << ": every grid keypoint is described here";
+    EXPECT_EQ(ld.image_width, W);
+    EXPECT_EQ(ld.image_height, H);
+    for (Eigen::Index j = 0; j < ld.size(); ++j) {
+      const float x = ld.positions(0, j), y = ld.positions(1, j);
+      EXPECT_EQ(x - std::floor(x), 0.5f) << name;
+      EXPECT_EQ(y - std::floor(y), 0.5f) << name;
+      const int px = static_cast<int>(std::floor(y)) * W + static_cast<int>(std::floor(x));
+      EXPECT_NE(std::find(grid.begin(), grid.end(), px), grid.end()) << name << " at " << x << ", " << y;
+    }
   }
 }
 

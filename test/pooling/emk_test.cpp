@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -133,23 +134,49 @@ TEST(EMK, LevelWeightsAreInverseSquaresNormalised) {
 }
 
 TEST(EMK, CellAssignmentAtBoundariesAndEdges) {
-  // W = 90, p = 3: columns [0, 30), [30, 60), [60, 90]; boundaries go right, the edge stays in.
+  // W = 90, p = 3: column k holds x + 1 (the package's 1-based position) in (30 k, 30 (k + 1)];
+  // inner boundaries go left, the far edge is clamped into the last column.
   EXPECT_EQ(EMK::cellIndex(0.0, 0.0, 90, 60, 3), 0);
-  EXPECT_EQ(EMK::cellIndex(29.999, 0.0, 90, 60, 3), 0);
-  EXPECT_EQ(EMK::cellIndex(30.0, 0.0, 90, 60, 3), 1);
-  EXPECT_EQ(EMK::cellIndex(60.0, 0.0, 90, 60, 3), 2);
-  EXPECT_EQ(EMK::cellIndex(89.99, 0.0, 90, 60, 3), 2);
-  EXPECT_EQ(EMK::cellIndex(90.0, 0.0, 90, 60, 3), 2);   // at the image edge
-  EXPECT_EQ(EMK::cellIndex(90.5, 0.0, 90, 60, 3), 2);   // past the edge (e.g. a +0.5 centre)
+  EXPECT_EQ(EMK::cellIndex(28.5, 0.0, 90, 60, 3), 0);
+  EXPECT_EQ(EMK::cellIndex(29.0, 0.0, 90, 60, 3), 0);   // 1-based 30: on the boundary, left
+  EXPECT_EQ(EMK::cellIndex(29.5, 0.0, 90, 60, 3), 1);   // a floor(x p / W) rule says 0
+  EXPECT_EQ(EMK::cellIndex(59.0, 0.0, 90, 60, 3), 1);
+  EXPECT_EQ(EMK::cellIndex(59.25, 0.0, 90, 60, 3), 2);
+  EXPECT_EQ(EMK::cellIndex(89.0, 0.0, 90, 60, 3), 2);   // the last pixel
+  EXPECT_EQ(EMK::cellIndex(89.5, 0.0, 90, 60, 3), 2);   // its + 0.5 centre: package column 4, clamped
   EXPECT_EQ(EMK::cellIndex(-0.5, -3.0, 90, 60, 3), 0);  // before the start
   // Rows: H = 60, row-major cell = row * p + column.
-  EXPECT_EQ(EMK::cellIndex(0.0, 20.0, 90, 60, 3), 3);
+  EXPECT_EQ(EMK::cellIndex(0.0, 19.0, 90, 60, 3), 0);
+  EXPECT_EQ(EMK::cellIndex(0.0, 19.5, 90, 60, 3), 3);
   EXPECT_EQ(EMK::cellIndex(45.0, 40.0, 90, 60, 3), 7);
   EXPECT_EQ(EMK::cellIndex(90.0, 60.0, 90, 60, 3), 8);
-  EXPECT_EQ(EMK::cellIndex(44.999, 29.999, 90, 60, 2), 0);
-  EXPECT_EQ(EMK::cellIndex(45.0, 30.0, 90, 60, 2), 3);
+  EXPECT_EQ(EMK::cellIndex(44.0, 29.0, 90, 60, 2), 0);
+  EXPECT_EQ(EMK::cellIndex(44.5, 29.5, 90, 60, 2), 3);
   EXPECT_EQ(EMK::cellIndex(12.0, 50.0, 90, 60, 1), 0);
-  // The package's ceil(x / (W / p)) with 1-based x would put x = 90 (1-based 91) in a 4th column.
+}
+
+TEST(EMK, CellAssignmentIsThePackagesOnItsOwnPositions) {
+  // cksvd_emk: xgrid = ceil(x / (W / p)), ygrid likewise, cell (ygrid - 1) p + xgrid, with the
+  // package's 1-based positions: image patches at 1-based top-left + 7.5, cloud keypoints at
+  // grid + 19.5 = 1-based reference pixel + 0.5. kdes passes 0-based positions (patch
+  // top-left + 7.5, reference pixel + 0.5), i.e. the package's minus 1. Every in-range
+  // package cell must be reproduced; the far-edge column/row p + 1 is clamped to p.
+  long compared = 0, clamped = 0;
+  for (int W = 41; W <= 140; W += 3)
+    for (int H = 40; H <= 120; H += 7)
+      for (int p = 1; p <= 3; ++p)
+        for (double x0 = 0.5; x0 <= W - 0.5; x0 += 1.0)
+          for (double y0 : {0.5, 7.5, H / 2.0 - 0.5, H - 1.5, H - 0.5}) {
+            const double x1 = x0 + 1, y1 = y0 + 1;  // the package's positions
+            const int xg = static_cast<int>(std::ceil(x1 / (static_cast<double>(W) / p)));
+            const int yg = static_cast<int>(std::ceil(y1 / (static_cast<double>(H) / p)));
+            const int want = (std::min(yg, p) - 1) * p + std::min(xg, p) - 1;
+            EXPECT_EQ(EMK::cellIndex(x0, y0, W, H, p), want) << W << "x" << H << " p " << p << " at " << x0 << ", " << y0;
+            if (xg > p || yg > p) ++clamped;
+            ++compared;
+          }
+  EXPECT_GT(compared, 10000);
+  EXPECT_GT(clamped, 0);  // the edge case was exercised
 }
 
 TEST(EMK, PyramidCellsAreSubsetPoolsWithLevelWeightsAndEmptyCellsAreZero) {

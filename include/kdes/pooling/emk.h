@@ -16,11 +16,19 @@
 // before the SVM is not rotation invariant, so the package's G is used exactly.
 //
 // Spatial pyramid: for each level p (default 1, 2, 3) the image extent W x H is cut into
-// p x p cells; a descriptor at continuous 0-based pixel position (x, y) lies in column
-//   cx = min(max(floor(x * p / W), 0), p - 1)
-// and row cy likewise with y and H, cell cy * p + cx (row-major). A position on an inner
-// cell boundary belongs to the right / lower cell; x = W (the image edge) to the last
-// one. (The package computes ceil(x_1based / (W / p)) and can produce p + 1 at the edge.)
+// p x p cells. Positions are continuous, 0-based (x = column); the package works on the
+// 1-based x + 1 and puts it in column ceil((x + 1) / (W / p)) (cksvd_emk), so here
+//   cx = min(max(ceil((x + 1) p / W) - 1, 0), p - 1)
+// and row cy likewise with y and H, cell cy * p + cx (row-major): column k holds
+// x + 1 in (k W / p, (k + 1) W / p], a position on an inner boundary belongs to the
+// left / upper cell. This is the package's assignment exactly for the package's own
+// positions (image patches: top-left + 7.5, 0-based; cloud keypoints: reference pixel
+// + 0.5, 0-based), and it matters: the earlier rule, floor(x p / W) on the reference pixel,
+// put about one cloud keypoint in six in a neighbouring cell at some level (docs/results.md:
+// spin 77.0 -> 78.2 % on the shared sample). Deviation: at the far edge the package's ceil can give
+// column p + 1 (cloud keypoints on the last pixel column/row when (W - 20) mod 8 = 0), which
+// it then counts in the next row's first cell or drops; here it is clamped to the last
+// cell (measured: no accuracy difference).
 // Each cell's vector F(cell) is multiplied by its level weight w_p = (1/p^2) / sum_q(1/q^2)
 // (0.735, 0.184, 0.082 for 1, 2, 3); the feature is all cells, level by level, each cell
 // K values: length K * sum p^2 (14 K). An empty cell gives zeros.
