@@ -326,6 +326,16 @@ void ObjectClassifier::save(io::ModelArchive& a, const std::string& g) const {
 ObjectClassifier ObjectClassifier::load(const io::ModelArchive& a, const std::string& g) {
   ClassifierParams p;
   const auto j = a.getJson(g + "/params");
+  // Unknown keys are errors: a parameter added by a newer kdes must not be silently ignored
+  // (predicting with it dropped would be a wrong answer, not an error).
+  if (!j.is_object())
+    throw io::ModelFileError(io::ModelFileError::Kind::BadContent, a.source(), g + "/params is not a JSON object");
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (it.key() != "power" && it.key() != "block_normalization" && it.key() != "block_weights" &&
+        it.key() != "auto_block_weights")
+      throw io::ModelFileError(io::ModelFileError::Kind::BadContent, a.source(),
+                               g + "/params: unknown parameter '" + it.key() +
+                                   "' (written by a newer kdes? this build cannot honour it)");
   p.power = j.at("power").get<double>();
   p.block_normalization = j.at("block_normalization").get<std::string>();
   // Model files written before block weights have no key: every weight is 1.

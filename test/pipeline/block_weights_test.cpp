@@ -165,6 +165,20 @@ TEST(BlockWeights, ModelRoundTripKeepsWeights) {
   for (const auto& b : blocks) EXPECT_EQ(old.blockWeights().at(b), 1.0) << b;
   expectNear(old.designMatrix(t.X), slowDesign(t.X, blocks, {}, 0.3, true));
 
+  // A parameter this build does not know (a newer writer's) is an error naming it, never
+  // silently ignored.
+  nlohmann::json newer = params;
+  newer["block_weights"] = {{"spin", 2.0}};
+  newer["block_bias"] = {{"spin", 0.1}};
+  a.remove("classifier/params");
+  a.putJson("classifier/params", newer);
+  try {
+    ObjectClassifier::load(a, "classifier");
+    ADD_FAILURE() << "unknown parameter accepted";
+  } catch (const io::ModelFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("block_bias"), std::string::npos) << e.what();
+  }
+
   // A corrupt weight is a clear model-file error.
   params["block_weights"] = {{"spin", -1.0}};
   a.remove("classifier/params");
