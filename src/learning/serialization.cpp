@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "kdes/io/json_fields.h"
+
 namespace kdes::learning {
 namespace {
 
@@ -49,13 +51,14 @@ LinearSVM loadLinearSVM(const io::ModelArchive& a, const std::string& g) {
   expectType(a, g, "linear_svm");
   LinearSVMParams p;
   try {
-    const nlohmann::json j = a.getJson(g + "/params");
-    p.solver = static_cast<LinearSolver>(j.at("solver").get<int>());
-    p.C = j.at("C").get<double>();
-    p.bias = j.at("bias").get<double>();
-    p.eps = j.at("eps").get<double>();
-    p.rand_seed = j.at("rand_seed").get<unsigned>();
-  } catch (const nlohmann::json::exception& e) {
+    io::JsonFields f(a.getJson(g + "/params"), "params");
+    p.solver = static_cast<LinearSolver>(f.get<int>("solver"));
+    p.C = f.get<double>("C");
+    p.bias = f.get<double>("bias");
+    p.eps = f.get<double>("eps");
+    p.rand_seed = f.get<unsigned>("rand_seed");
+    f.finish();
+  } catch (const std::invalid_argument& e) {
     bad(a, g, e.what());
   }
   LinearSVMModel m;
@@ -99,16 +102,17 @@ KernelSVM loadKernelSVM(const io::ModelArchive& a, const std::string& g) {
   KernelSVMParams p;
   KernelSVMModel m;
   try {
-    const nlohmann::json j = a.getJson(g + "/params");
-    m.kernel = static_cast<KernelType>(j.at("kernel").get<int>());
+    io::JsonFields f(a.getJson(g + "/params"), "params");
+    m.kernel = static_cast<KernelType>(f.get<int>("kernel"));
     p.kernel = m.kernel;
-    p.C = j.at("C").get<double>();
-    m.gamma = p.gamma = j.at("gamma").get<double>();
-    m.degree = p.degree = j.at("degree").get<int>();
-    m.coef0 = p.coef0 = j.at("coef0").get<double>();
-    p.probability = j.at("probability").get<bool>();
-    m.dim = j.at("dim").get<int>();
-  } catch (const nlohmann::json::exception& e) {
+    p.C = f.get<double>("C");
+    m.gamma = p.gamma = f.get<double>("gamma");
+    m.degree = p.degree = f.get<int>("degree");
+    m.coef0 = p.coef0 = f.get<double>("coef0");
+    p.probability = f.get<bool>("probability");
+    m.dim = f.get<int>("dim");
+    f.finish();
+  } catch (const std::invalid_argument& e) {
     bad(a, g, e.what());
   }
   m.labels = a.getInts(g + "/labels");
@@ -145,16 +149,18 @@ void saveFeatureScaler(io::ModelArchive& a, const std::string& g, const FeatureS
 FeatureScaler loadFeatureScaler(const io::ModelArchive& a, const std::string& g) {
   expectType(a, g, "feature_scaler");
   FeatureScalerParams p;
+  std::string mode;
   try {
-    const nlohmann::json j = a.getJson(g + "/params");
-    const std::string mode = j.at("mode").get<std::string>();
-    if (mode != "minmax" && mode != "standardize") bad(a, g, "unknown scaling mode '" + mode + "'");
-    p.mode = mode == "minmax" ? ScalingMode::MinMax : ScalingMode::Standardize;
-    p.lower = j.at("lower").get<double>();
-    p.upper = j.at("upper").get<double>();
-  } catch (const nlohmann::json::exception& e) {
+    io::JsonFields f(a.getJson(g + "/params"), "params");
+    mode = f.get<std::string>("mode");
+    p.lower = f.get<double>("lower");
+    p.upper = f.get<double>("upper");
+    f.finish();
+  } catch (const std::invalid_argument& e) {
     bad(a, g, e.what());
   }
+  if (mode != "minmax" && mode != "standardize") bad(a, g, "unknown scaling mode '" + mode + "'");
+  p.mode = mode == "minmax" ? ScalingMode::MinMax : ScalingMode::Standardize;
   FeatureScalerModel m;
   m.scale = a.getMatrix<Eigen::MatrixXd>(g + "/scale", -1, 1).col(0);
   m.shift = a.getMatrix<Eigen::MatrixXd>(g + "/shift", m.scale.size(), 1).col(0);

@@ -9,6 +9,7 @@
 
 #include "kdes/core/sampling.h"
 #include "kdes/io/dataset.h"
+#include "kdes/io/json_fields.h"
 #include "kdes/learning/serialization.h"
 #include "kdes/pooling/emk.h"
 
@@ -325,31 +326,28 @@ void ObjectClassifier::save(io::ModelArchive& a, const std::string& g) const {
 
 ObjectClassifier ObjectClassifier::load(const io::ModelArchive& a, const std::string& g) {
   ClassifierParams p;
-  const auto j = a.getJson(g + "/params");
-  // Unknown keys are errors: a parameter added by a newer kdes must not be silently ignored
-  // (predicting with it dropped would be a wrong answer, not an error).
-  if (!j.is_object())
-    throw io::ModelFileError(io::ModelFileError::Kind::BadContent, a.source(), g + "/params is not a JSON object");
-  for (auto it = j.begin(); it != j.end(); ++it)
-    if (it.key() != "power" && it.key() != "block_normalization" && it.key() != "block_weights" &&
-        it.key() != "auto_block_weights")
-      throw io::ModelFileError(io::ModelFileError::Kind::BadContent, a.source(),
-                               g + "/params: unknown parameter '" + it.key() +
-                                   "' (written by a newer kdes? this build cannot honour it)");
-  p.power = j.at("power").get<double>();
-  p.block_normalization = j.at("block_normalization").get<std::string>();
-  // Model files written before block weights have no key: every weight is 1.
-  if (j.contains("block_weights")) {
-    try {
-      p.block_weights = j.at("block_weights").get<std::map<std::string, double>>();
-      for (const auto& [d, w] : p.block_weights) checkWeight("of " + d, w);
-    } catch (const std::exception& e) {
-      throw io::ModelFileError(io::ModelFileError::Kind::BadContent, a.source(),
-                               g + "/params: bad block_weights: " + e.what());
+  // Strict (io::JsonFields): every number kind- and range-checked, and unknown keys are
+  // errors: a parameter added by a newer kdes must not be silently ignored (predicting
+  // with it dropped would be a wrong answer, not an error).
+  try {
+    io::JsonFields f(a.getJson(g + "/params"), g + "/params");
+    p.power = f.get<double>("power");
+    p.block_normalization = f.get<std::string>("block_normalization");
+    // Model files written before block weights have neither key: every weight is 1.
+    if (f.has("block_weights")) {
+      const nlohmann::json& bw = f.raw("block_weights");
+      io::JsonFields w(bw, g + "/params: block_weights");
+      for (auto it = bw.begin(); it != bw.end(); ++it) {
+        const double v = w.get<double>(it.key());
+        checkWeight("of " + it.key(), v);
+        p.block_weights[it.key()] = v;
+      }
     }
+    if (f.has("auto_block_weights")) p.auto_block_weights = f.get<bool>("auto_block_weights");
+    f.finish();
+  } catch (const std::invalid_argument& e) {
+    throw io::ModelFileError(io::ModelFileError::Kind::BadContent, a.source(), e.what());
   }
-  if (j.contains("auto_block_weights") && j.at("auto_block_weights").is_boolean())
-    p.auto_block_weights = j.at("auto_block_weights").get<bool>();
   ObjectClassifier c(p);
   c.descriptors_ = a.getStrings(g + "/descriptors");
   c.classes_ = a.getStrings(g + "/classes");

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "kdes/io/json_fields.h"
 #include "kdes/pooling/emk_defaults.h"
 
 // Enum names in config files.
@@ -46,37 +47,7 @@ struct Writer {
 // Numbers are checked before conversion: nlohmann's get<int>() of 1e99 (or of 2^40) is a
 // float-to-int overflow, undefined behaviour (found by test/fuzz/fuzz_config). Integer
 // fields take JSON integers in the type's range, floating fields finite numbers in range,
-// booleans only true/false.
-template <class T>
-bool fitsArithmetic(const json& x) {
-  if constexpr (std::is_same_v<T, bool>) {
-    return x.is_boolean();
-  } else if constexpr (std::is_integral_v<T>) {
-    if (x.is_number_unsigned()) return x.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max());
-    if (x.is_number_integer()) {
-      const std::int64_t i = x.get<std::int64_t>();
-      if constexpr (std::is_signed_v<T>)
-        return i >= static_cast<std::int64_t>(std::numeric_limits<T>::min()) &&
-               i <= static_cast<std::int64_t>(std::numeric_limits<T>::max());
-      else
-        return i >= 0 && static_cast<std::uint64_t>(i) <= static_cast<std::uint64_t>(std::numeric_limits<T>::max());
-    }
-    return false;
-  } else {
-    if (!x.is_number()) return false;
-    const double d = x.get<double>();
-    return std::isfinite(d) && std::fabs(d) <= static_cast<double>(std::numeric_limits<T>::max());
-  }
-}
-template <class T>
-std::string arithmeticKind() {
-  if constexpr (std::is_same_v<T, bool>) return "true or false";
-  else if constexpr (std::is_integral_v<T>)
-    return "an integer in [" + std::to_string(std::numeric_limits<T>::min()) + ", " +
-           std::to_string(std::numeric_limits<T>::max()) + "]";
-  else return "a finite number";
-}
-
+// booleans only true/false (io::jsonFits, shared with the model-file readers).
 struct Reader {
   const json& j;
   std::string path;
@@ -88,8 +59,8 @@ struct Reader {
     const json& x = j.at(key);
     T parsed = v;
     if constexpr (std::is_arithmetic_v<T>) {
-      if (!fitsArithmetic<T>(x))
-        throw std::invalid_argument("config: " + path + key + ": value " + x.dump() + " is not " + arithmeticKind<T>());
+      if (!io::jsonFits<T>(x))
+        throw std::invalid_argument("config: " + path + key + ": value " + x.dump() + " is not " + io::jsonKindName<T>());
     }
     try {
       parsed = x.get<T>();

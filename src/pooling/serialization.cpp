@@ -3,6 +3,8 @@
 
 #include <stdexcept>
 
+#include "kdes/io/json_fields.h"
+
 namespace kdes::pooling {
 namespace {
 
@@ -31,16 +33,14 @@ nlohmann::json toJson(const EMKParams& p) {
 }
 
 EMKParams emkParamsFromJson(const nlohmann::json& j) {
-  try {
-    EMKParams p;
-    p.gamma = j.at("gamma").get<double>();
-    p.ridge = j.at("ridge").get<double>();
-    p.pyramid_levels = j.at("pyramid_levels").get<std::vector<int>>();
-    p.strongest_per_word = j.at("strongest_per_word").get<bool>();
-    return p;
-  } catch (const nlohmann::json::exception& e) {
-    throw std::invalid_argument(std::string("EMK parameters: ") + e.what());
-  }
+  io::JsonFields f(j, "EMK parameters");
+  EMKParams p;
+  p.gamma = f.get<double>("gamma");
+  p.ridge = f.get<double>("ridge");
+  p.pyramid_levels = f.get<std::vector<int>>("pyramid_levels");
+  p.strongest_per_word = f.get<bool>("strongest_per_word");
+  f.finish();
+  return p;
 }
 
 void saveEMK(io::ModelArchive& a, const std::string& group, const EMK& emk) {
@@ -100,10 +100,11 @@ PCA loadPCA(const io::ModelArchive& a, const std::string& group) {
   expectType(a, group, "pca");
   PCAParams p;
   try {
-    const nlohmann::json j = a.getJson(group + "/params");
-    p.num_components = j.at("num_components").get<int>();
-    p.whiten = j.at("whiten").get<bool>();
-  } catch (const nlohmann::json::exception& e) {
+    io::JsonFields f(a.getJson(group + "/params"), "params");
+    p.num_components = f.get<int>("num_components");
+    p.whiten = f.get<bool>("whiten");
+    f.finish();
+  } catch (const std::invalid_argument& e) {
     bad(a, group, e.what());
   }
   PCAModel m;

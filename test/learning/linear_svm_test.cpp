@@ -177,6 +177,56 @@ TEST(LinearSVM, SaveLoadGivesIdenticalDecisions) {
   EXPECT_THROW(kdes::learning::loadKernelSVM(a, "learning/svm"), kdes::io::ModelFileError);
 }
 
+// The params group is read strictly (io::JsonFields): a value of the wrong kind or range,
+// a missing key or an unknown one is a BadContent error naming the file and the key, never
+// a truncated or silently dropped parameter.
+TEST(LinearSVM, ModelParamsAreReadStrictly) {
+  kdes::test::TempDir tmp("linear_svm_params");
+  Eigen::MatrixXf X;
+  std::vector<int> y;
+  blobs(6, 2, 20, 3.f, 11, X, y);
+  LinearSVM svm{LinearSVMParams{}};
+  svm.fit(X, y);
+  kdes::io::ModelArchive a;
+  kdes::learning::saveLinearSVM(a, "svm", svm);
+  const nlohmann::json good = a.getJson("svm/params");
+  const std::string path = (tmp.path() / "m.h5").string();
+  auto loadWith = [&](const nlohmann::json& params) {
+    kdes::io::ModelArchive b = a;
+    b.putJson("svm/params", params);
+    b.save(path);
+    kdes::learning::loadLinearSVM(kdes::io::ModelArchive::load(path), "svm");
+  };
+  EXPECT_NO_THROW(loadWith(good));
+  struct Case {
+    const char* key;
+    nlohmann::json value;  // null: remove the key
+    const char* message;
+  };
+  const std::vector<Case> cases = {
+      {"solver", 1.5, "key 'solver': value 1.5 is not an integer"},
+      {"solver", 1e99, "is not an integer"},
+      {"rand_seed", -1, "key 'rand_seed': value -1 is not an integer in [0, 4294967295]"},
+      {"C", "10", "key 'C': value \"10\" is not a finite number"},
+      {"C", nullptr, "missing key 'C'"},
+      {"class_weights", 2, "unknown key 'class_weights'"},
+  };
+  for (const Case& c : cases) {
+    nlohmann::json j = good;
+    if (c.value.is_null()) j.erase(c.key);
+    else j[c.key] = c.value;
+    try {
+      loadWith(j);
+      ADD_FAILURE() << "accepted " << j.dump();
+    } catch (const kdes::io::ModelFileError& e) {
+      EXPECT_EQ(e.kind(), kdes::io::ModelFileError::Kind::BadContent) << e.what();
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(path), std::string::npos) << msg;
+      EXPECT_NE(msg.find(c.message), std::string::npos) << msg;
+    }
+  }
+}
+
 TEST(LinearSVM, LibraryIsSilentAndNonConvergenceIsReported) {
   Eigen::MatrixXf X;
   std::vector<int> y;
