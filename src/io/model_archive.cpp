@@ -16,6 +16,7 @@
 
 #include "kdes/io/atomic_file.h"
 #include "kdes/version.h"
+#include "model_archive_hdf5.h"
 
 static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__,
               "model files hash little-endian payload bytes; port the hashing first");
@@ -25,6 +26,62 @@ namespace {
 
 namespace fs = std::filesystem;
 using Kind = ModelFileError::Kind;
+
+void hashU64(std::uint64_t v, std::uint64_t& h) { h = ModelArchive::fnv1a64(&v, sizeof v, h); }
+
+bool validComponent(const std::string& c) {
+  if (c.empty() || c == "." || c == "..") return false;
+  for (char ch : c) {
+    const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') ||
+                    (ch >= '0' && ch <= '9') || ch == '_' || ch == '.' || ch == '-';
+    if (!ok) return false;
+  }
+  return true;
+}
+std::string stripPadding(std::vector<char> buf) {
+  std::size_t n = buf.size();
+  while (n > 0 && buf[n - 1] == '\0') --n;
+  return std::string(buf.data(), n);
+}
+bool readStringAttr(const H5::H5Object& obj, const char* name, std::string& out) {
+  if (!obj.attrExists(name)) return false;
+  H5::Attribute a = obj.openAttribute(name);
+  if (a.getTypeClass() != H5T_STRING || a.getSpace().getSimpleExtentNpoints() != 1) return false;
+  H5::StrType t = a.getStrType();
+  if (t.isVariableStr()) return false;
+  std::vector<char> buf(t.getSize(), '\0');
+  a.read(t, buf.data());
+  out = stripPadding(std::move(buf));
+  return true;
+}
+bool readU64Attr(const H5::H5Object& obj, const char* name, std::uint64_t& out) {
+  if (!obj.attrExists(name)) return false;
+  H5::Attribute a = obj.openAttribute(name);
+  if (a.getTypeClass() != H5T_INTEGER) return false;
+  a.read(H5::PredType::NATIVE_UINT64, &out);
+  return true;
+}
+bool readIntAttr(const H5::H5Object& obj, const char* name, long long& out) {
+  if (!obj.attrExists(name)) return false;
+  H5::Attribute a = obj.openAttribute(name);
+  if (a.getTypeClass() != H5T_INTEGER) return false;
+  a.read(H5::PredType::NATIVE_LLONG, &out);
+  return true;
+}
+
+std::uint64_t elementCount(const std::vector<std::uint64_t>& shape) {
+  std::uint64_t n = 1;
+  for (auto d : shape) n *= d;
+  return n;
+}
+
+std::uint32_t rotl32(std::uint32_t x, int k) { return (x << k) | (x >> (32 - k)); }
+}  // namespace
+
+// ------------------------------------------------------------------------------------
+// Shared with ModelArchiveWriter (model_archive_hdf5.h)
+
+namespace detail {
 
 // The serial HDF5 library is not thread-safe: every file operation holds this lock.
 std::mutex& hdf5Mutex() {
@@ -59,15 +116,6 @@ std::string hdf5Detail(const H5::Exception& e) {
   return msg;
 }
 
-bool validComponent(const std::string& c) {
-  if (c.empty() || c == "." || c == "..") return false;
-  for (char ch : c) {
-    const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') ||
-                    (ch >= '0' && ch <= '9') || ch == '_' || ch == '.' || ch == '-';
-    if (!ok) return false;
-  }
-  return true;
-}
 std::vector<std::string> splitName(const std::string& name) {
   std::vector<std::string> parts;
   std::string cur;
@@ -83,7 +131,6 @@ std::vector<std::string> splitName(const std::string& name) {
   return parts;
 }
 
-void hashU64(std::uint64_t v, std::uint64_t& h) { h = ModelArchive::fnv1a64(&v, sizeof v, h); }
 
 // ---- HDF5 helpers ----
 // Strings are fixed-length (never HDF5 variable-length types): variable-length data lives
@@ -94,11 +141,6 @@ H5::StrType fixedStringType(std::size_t n) {
   t.setCset(H5T_CSET_UTF8);
   return t;
 }
-std::string stripPadding(std::vector<char> buf) {
-  std::size_t n = buf.size();
-  while (n > 0 && buf[n - 1] == '\0') --n;
-  return std::string(buf.data(), n);
-}
 void writeStringAttr(H5::H5Object& obj, const char* name, const std::string& value) {
   H5::StrType t = fixedStringType(value.size());
   H5::Attribute a = obj.createAttribute(name, t, H5::DataSpace(H5S_SCALAR));
@@ -106,42 +148,46 @@ void writeStringAttr(H5::H5Object& obj, const char* name, const std::string& val
   std::copy(value.begin(), value.end(), buf.begin());
   a.write(t, buf.data());
 }
-template <typename T>
-void writeScalarAttr(H5::H5Object& obj, const char* name, const H5::PredType& file_type,
-                     const H5::PredType& mem_type, T value) {
-  H5::Attribute a = obj.createAttribute(name, file_type, H5::DataSpace(H5S_SCALAR));
-  a.write(mem_type, &value);
-}
-bool readStringAttr(const H5::H5Object& obj, const char* name, std::string& out) {
-  if (!obj.attrExists(name)) return false;
-  H5::Attribute a = obj.openAttribute(name);
-  if (a.getTypeClass() != H5T_STRING || a.getSpace().getSimpleExtentNpoints() != 1) return false;
-  H5::StrType t = a.getStrType();
-  if (t.isVariableStr()) return false;
-  std::vector<char> buf(t.getSize(), '\0');
-  a.read(t, buf.data());
-  out = stripPadding(std::move(buf));
-  return true;
-}
-bool readU64Attr(const H5::H5Object& obj, const char* name, std::uint64_t& out) {
-  if (!obj.attrExists(name)) return false;
-  H5::Attribute a = obj.openAttribute(name);
-  if (a.getTypeClass() != H5T_INTEGER) return false;
-  a.read(H5::PredType::NATIVE_UINT64, &out);
-  return true;
-}
-bool readIntAttr(const H5::H5Object& obj, const char* name, long long& out) {
-  if (!obj.attrExists(name)) return false;
-  H5::Attribute a = obj.openAttribute(name);
-  if (a.getTypeClass() != H5T_INTEGER) return false;
-  a.read(H5::PredType::NATIVE_LLONG, &out);
-  return true;
+ArchivePropertyLists::ArchivePropertyLists() {
+  // Object headers v2 (HDF5 >= 1.8 readers) carry metadata checksums.
+  fapl.setLibverBounds(H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+  fapl.setFcloseDegree(H5F_CLOSE_STRONG);
+  // No object modification times: the same archive gives the same bytes.
+  H5Pset_obj_track_times(fcpl.getId(), false);
+  H5Pset_obj_track_times(dcpl.getId(), false);
+  H5Pset_obj_track_times(gcpl.getId(), false);
 }
 
-std::uint64_t elementCount(const std::vector<std::uint64_t>& shape) {
-  std::uint64_t n = 1;
-  for (auto d : shape) n *= d;
-  return n;
+void writeRootAttributes(H5::Group& root, std::uint64_t entry_count, std::uint64_t root_checksum) {
+  writeStringAttr(root, "format", ModelArchive::kFormatName);
+  writeScalarAttr(root, "format_version", H5::PredType::STD_I32LE, H5::PredType::NATIVE_INT32,
+                  static_cast<std::int32_t>(ModelArchive::kFormatVersion));
+  writeStringAttr(root, "writer", std::string("kdes ") + KDES_VERSION_STRING);
+  writeScalarAttr(root, "entry_count", H5::PredType::STD_U64LE, H5::PredType::NATIVE_UINT64,
+                  entry_count);
+  writeScalarAttr(root, "checksum", H5::PredType::STD_U64LE, H5::PredType::NATIVE_UINT64,
+                  root_checksum);
+}
+
+H5::Group parentGroup(H5::Group& root, const std::string& name,
+                      std::map<std::string, H5::Group>& groups, const H5::PropList& gcpl) {
+  const auto parts = splitName(name);
+  H5::Group parent = root;
+  std::string prefix;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    prefix += (i ? "/" : "") + parts[i];
+    auto it = groups.find(prefix);
+    if (it == groups.end()) {
+      const hid_t gid =
+          H5Gcreate2(parent.getId(), parts[i].c_str(), H5P_DEFAULT, gcpl.getId(), H5P_DEFAULT);
+      if (gid < 0) throw H5::GroupIException("ModelArchive", "cannot create group '" + prefix + "'");
+      it = groups.emplace(prefix, H5::Group(gid)).first;
+      // H5::Group(hid_t) takes its own reference; drop the one H5Gcreate2 returned.
+      if (H5Iget_ref(gid) > 1) H5Idec_ref(gid);
+    }
+    parent = it->second;
+  }
+  return parent;
 }
 
 void writeEntry(H5::Group& parent, const std::string& leaf, const std::string& name,
@@ -175,10 +221,33 @@ void writeEntry(H5::Group& parent, const std::string& leaf, const std::string& n
 }
 
 
+std::uint64_t entryChecksumPrefix(const std::string& name, ModelArchive::EntryKind kind,
+                                  const std::vector<std::uint64_t>& shape) {
+  std::uint64_t h = ModelArchive::fnv1a64(name.data(), name.size());
+  const char zero = 0;
+  h = ModelArchive::fnv1a64(&zero, 1, h);
+  const std::string k = ModelArchive::kindName(kind);
+  h = ModelArchive::fnv1a64(k.data(), k.size(), h);
+  h = ModelArchive::fnv1a64(&zero, 1, h);
+  for (auto d : shape) hashU64(d, h);
+  return h;
+}
+
+std::uint64_t rootChecksumOf(const std::vector<std::pair<std::string, std::uint64_t>>& sorted) {
+  std::uint64_t h =
+      ModelArchive::fnv1a64(ModelArchive::kFormatName, std::strlen(ModelArchive::kFormatName));
+  for (const auto& [name, sum] : sorted) {
+    h = ModelArchive::fnv1a64(name.data(), name.size(), h);
+    const char zero = 0;
+    h = ModelArchive::fnv1a64(&zero, 1, h);
+    hashU64(sum, h);
+  }
+  return h;
+}
+
 // ---- In-memory file images ----
 // Bob Jenkins' lookup3 hash (hashlittle, public domain), byte-wise: HDF5's metadata
 // checksum (H5_checksum_metadata = lookup3 with initial value 0).
-std::uint32_t rotl32(std::uint32_t x, int k) { return (x << k) | (x >> (32 - k)); }
 std::uint32_t lookup3(const unsigned char* k, std::size_t length) {
   std::uint32_t a, b, c;
   a = b = c = 0xdeadbeefu + static_cast<std::uint32_t>(length);
@@ -214,6 +283,12 @@ std::uint32_t lookup3(const unsigned char* k, std::size_t length) {
   c ^= b; c -= rotl32(b, 24);
   return c;
 }
+
+}  // namespace detail
+
+using namespace detail;
+
+namespace {
 
 // The superblock of a closed file, from the image of an open one. An open file's
 // superblock (versions 2 and 3) has the status flag "open for writing" set; HDF5 clears
@@ -265,13 +340,7 @@ std::uint64_t ModelArchive::fnv1a64(const void* data, std::size_t n, std::uint64
 }
 
 std::uint64_t ModelArchive::entryChecksum(const std::string& name, const Entry& e) {
-  std::uint64_t h = fnv1a64(name.data(), name.size());
-  const char zero = 0;
-  h = fnv1a64(&zero, 1, h);
-  const std::string k = kindName(e.kind);
-  h = fnv1a64(k.data(), k.size(), h);
-  h = fnv1a64(&zero, 1, h);
-  for (auto d : e.shape) hashU64(d, h);
+  const std::uint64_t h = entryChecksumPrefix(name, e.kind, e.shape);
   switch (e.kind) {
     case EntryKind::MatrixF32:
       return fnv1a64(e.f32.data(), e.f32.size() * sizeof(float), h);
@@ -285,14 +354,10 @@ std::uint64_t ModelArchive::entryChecksum(const std::string& name, const Entry& 
 }
 
 std::uint64_t ModelArchive::rootChecksum() const {
-  std::uint64_t h = fnv1a64(kFormatName, std::strlen(kFormatName));
-  for (const auto& [name, e] : entries_) {
-    h = fnv1a64(name.data(), name.size(), h);
-    const char zero = 0;
-    h = fnv1a64(&zero, 1, h);
-    hashU64(entryChecksum(name, e), h);
-  }
-  return h;
+  std::vector<std::pair<std::string, std::uint64_t>> sums;
+  sums.reserve(entries_.size());
+  for (const auto& [name, e] : entries_) sums.emplace_back(name, entryChecksum(name, e));
+  return rootChecksumOf(sums);
 }
 
 void ModelArchive::fail(Kind kind, const std::string& problem) const {
@@ -481,50 +546,18 @@ void ModelArchive::save(const std::string& path) const {
       for (const auto& kv : entries_)
         payload += kv.second.f32.size() * 4 + kv.second.f64.size() * 8 + kv.second.i32.size() * 4 +
                    kv.second.text.size() + 512;
-      H5::FileAccPropList fapl;
-      // Object headers v2 (HDF5 >= 1.8 readers) carry metadata checksums.
-      fapl.setLibverBounds(H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+      ArchivePropertyLists pl;
       // Grow the memory image in steps of about an eighth of the expected size.
-      fapl.setCore(static_cast<std::size_t>(std::max<std::uint64_t>(payload / 8, 1 << 16)), false);
-      fapl.setFcloseDegree(H5F_CLOSE_STRONG);
-      // No object modification times: the same archive gives the same bytes.
-      H5::FileCreatPropList fcpl;
-      H5Pset_obj_track_times(fcpl.getId(), false);
-      H5::DSetCreatPropList dcpl;
-      H5Pset_obj_track_times(dcpl.getId(), false);
-      H5::PropList gcpl(H5P_GROUP_CREATE);  // a new group creation list
-      H5Pset_obj_track_times(gcpl.getId(), false);
+      pl.fapl.setCore(static_cast<std::size_t>(std::max<std::uint64_t>(payload / 8, 1 << 16)), false);
       // The name only identifies the in-memory file inside HDF5; nothing is created.
-      H5::H5File file(target.filename().string() + ".in-memory", H5F_ACC_TRUNC, fcpl, fapl);
+      H5::H5File file(target.filename().string() + ".in-memory", H5F_ACC_TRUNC, pl.fcpl, pl.fapl);
       {
         H5::Group root = file.openGroup("/");
-        writeStringAttr(root, "format", kFormatName);
-        writeScalarAttr(root, "format_version", H5::PredType::STD_I32LE, H5::PredType::NATIVE_INT32,
-                        static_cast<std::int32_t>(kFormatVersion));
-        writeStringAttr(root, "writer", std::string("kdes ") + KDES_VERSION_STRING);
-        writeScalarAttr(root, "entry_count", H5::PredType::STD_U64LE, H5::PredType::NATIVE_UINT64,
-                        static_cast<std::uint64_t>(entries_.size()));
-        writeScalarAttr(root, "checksum", H5::PredType::STD_U64LE, H5::PredType::NATIVE_UINT64,
-                        rootChecksum());
+        writeRootAttributes(root, entries_.size(), rootChecksum());
         std::map<std::string, H5::Group> groups;
         for (const auto& [name, e] : entries_) {
-          const auto parts = splitName(name);
-          H5::Group parent = root;
-          std::string prefix;
-          for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
-            prefix += (i ? "/" : "") + parts[i];
-            auto it = groups.find(prefix);
-            if (it == groups.end()) {
-              const hid_t gid =
-                  H5Gcreate2(parent.getId(), parts[i].c_str(), H5P_DEFAULT, gcpl.getId(), H5P_DEFAULT);
-              if (gid < 0) throw H5::GroupIException("ModelArchive::save", "cannot create group '" + prefix + "'");
-              it = groups.emplace(prefix, H5::Group(gid)).first;
-              // H5::Group(hid_t) takes its own reference; drop the one H5Gcreate2 returned.
-              if (H5Iget_ref(gid) > 1) H5Idec_ref(gid);
-            }
-            parent = it->second;
-          }
-          writeEntry(parent, parts.back(), name, e, dcpl);
+          H5::Group parent = parentGroup(root, name, groups, pl.gcpl);
+          writeEntry(parent, splitName(name).back(), name, e, pl.dcpl);
         }
       }
       // Every object is closed: flush the metadata cache into the memory image.

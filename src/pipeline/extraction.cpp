@@ -13,6 +13,7 @@
 
 #include "kdes/io/atomic_file.h"
 #include "kdes/io/model_archive.h"
+#include "kdes/io/model_archive_writer.h"
 
 namespace kdes::pipeline {
 namespace fs = std::filesystem;
@@ -67,7 +68,9 @@ ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn
     }
   }
 
-  // Remove temporaries of killed runs; collect finished frames from complete parts.
+  // Remove temporaries of killed runs (a merge killed while writing leaves a hidden
+  // .features.h5.tmp.XXXXXX as big as the store); collect finished frames from complete parts.
+  io::ModelArchiveWriter::removeStaleTemporaries((out / "features.h5").string());
   std::set<std::string> done;
   std::vector<fs::path> part_files;
   for (const auto& e : fs::directory_iterator(parts)) {
@@ -163,11 +166,14 @@ ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn
   }
   sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  // Merge when every frame of the dataset is in some part. Two passes over the parts keep
-  // the memory at one copy of the features: the first counts the frames (and stops early
-  // when some are missing), the second copies each part's columns into matrices allocated
-  // once. (Appending part by part copied the growing matrices once per part: quadratic
-  // time, and twice the features' size in memory.)
+  // Merge when every frame of the dataset is in some part, streaming: features.h5 is
+  // written by io::ModelArchiveWriter row block by row block, so the merge holds one part
+  // in memory at a time, never the store (whose size grows with the number of frames).
+  // Pass 1 reads every part's frame list and failures; the final row of each frame is
+  // what FeatureStore::sortFrames gives the concatenation of the parts in name order
+  // (natural frame order, the first of duplicate frames kept), so the store is the one
+  // the in-memory merge (append + sortFrames + save) wrote, value for value. Pass 2
+  // loads each part again and writes its columns into their final rows.
   std::vector<fs::path> part_paths;
   for (const auto& e : fs::directory_iterator(parts)) {
     const std::string name = e.path().filename().string();
@@ -176,7 +182,9 @@ ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn
   std::sort(part_paths.begin(), part_paths.end());  // directory order is not deterministic
   std::set<std::string> present;
   std::map<std::string, Eigen::Index> dims;  // descriptor -> rows
-  Eigen::Index columns = 0;
+  FeatureStore index;                        // every part's frames and failures, no features
+  index.config = opt.config;
+  std::vector<std::size_t> first(part_paths.size(), 0), count(part_paths.size(), 0);
   std::vector<bool> use(part_paths.size(), false);
   for (std::size_t i = 0; i < part_paths.size(); ++i) {
     const FeatureStore p = FeatureStore::load(part_paths[i].string());
@@ -186,38 +194,62 @@ ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn
     for (const auto& f : p.failed_frames) present.insert(f);
     if (dims.empty())
       for (const auto& [name, m] : p.features) dims[name] = m.rows();
+    first[i] = index.frames.size();
+    count[i] = p.frames.size();
+    index.frames.insert(index.frames.end(), p.frames.begin(), p.frames.end());
+    index.failed_frames.insert(index.failed_frames.end(), p.failed_frames.begin(), p.failed_frames.end());
+    index.failure_reasons.insert(index.failure_reasons.end(), p.failure_reasons.begin(), p.failure_reasons.end());
     if (p.frames.empty()) continue;
     bool same = p.features.size() == dims.size();
     for (const auto& [name, m] : p.features) same = same && dims.count(name) && dims.at(name) == m.rows();
     if (!same)
       throw std::runtime_error(part_paths[i].string() + ": its descriptors differ from the other parts' (cannot merge)");
-    columns += static_cast<Eigen::Index>(p.frames.size());
   }
   for (const auto& entry : dataset.entries())
     if (!present.count(entry.id.name())) return sum;  // other shards (or a stopped run) pending
-  FeatureStore merged;
-  merged.config = opt.config;
-  for (const auto& [name, rows] : dims) merged.features[name] = Eigen::MatrixXf(rows, columns);
-  merged.frames.reserve(static_cast<std::size_t>(columns));
-  Eigen::Index at = 0;
-  for (std::size_t i = 0; i < part_paths.size(); ++i) {
-    if (!use[i]) continue;
-    FeatureStore p = FeatureStore::load(part_paths[i].string());
-    const auto n = static_cast<Eigen::Index>(p.frames.size());
-    if (at + n > columns || (n > 0 && p.features.size() != dims.size()))
-      throw std::runtime_error(part_paths[i].string() + ": changed while the parts were merged");
-    if (n > 0)
-      for (auto& [name, m] : merged.features) m.middleCols(at, n) = p.features.at(name);
-    at += n;
-    merged.frames.insert(merged.frames.end(), p.frames.begin(), p.frames.end());
-    merged.failed_frames.insert(merged.failed_frames.end(), p.failed_frames.begin(), p.failed_frames.end());
-    merged.failure_reasons.insert(merged.failure_reasons.end(), p.failure_reasons.begin(), p.failure_reasons.end());
-  }
-  if (at != columns) throw std::runtime_error(opt.output_dir + ": the parts changed while they were merged");
-  merged.sortFrames();
+  const std::vector<int> order = index.sortedOrder();
+  std::vector<long> final_row(index.frames.size(), -1);  // -1: a duplicate, dropped
+  for (std::size_t k = 0; k < order.size(); ++k) final_row[static_cast<std::size_t>(order[k])] = static_cast<long>(k);
+  const std::vector<io::FrameId> unsorted = index.frames;  // the parts' frames, in part order
+  index.sortFrames();  // the merged store's frames and failures
+
   sum.store_path = (out / "features.h5").string();
-  sum.failed_total = static_cast<int>(merged.failed_frames.size());
-  merged.saveAndRelease(sum.store_path);
+  sum.failed_total = static_cast<int>(index.failed_frames.size());
+  io::ModelArchiveWriter writer(sum.store_path);
+  {
+    io::ModelArchive metadata;
+    index.putMetadata(metadata);
+    writer.put(metadata);
+  }
+  for (const auto& [name, rows] : dims)
+    writer.declareMatrix("features/" + name, io::ModelArchive::EntryKind::MatrixF32, order.size(),
+                         static_cast<std::size_t>(rows));
+  writer.open();
+  for (std::size_t i = 0; i < part_paths.size(); ++i) {
+    if (!use[i] || count[i] == 0) continue;
+    const FeatureStore p = FeatureStore::load(part_paths[i].string());
+    const std::size_t n = p.frames.size();
+    bool same = n == count[i] && p.features.size() == dims.size();
+    for (std::size_t r = 0; same && r < n; ++r) same = p.frames[r] == unsorted[first[i] + r];
+    if (!same) throw std::runtime_error(part_paths[i].string() + ": changed while the parts were merged");
+    // features/<name> is n x dim row-major = the part's dim x n column-major matrix: the
+    // part's columns r..r+len-1 that go to consecutive final rows are one block.
+    for (const auto& [name, m] : p.features) {
+      const auto dim = static_cast<std::size_t>(m.rows());
+      for (std::size_t r = 0; r < n;) {
+        const long row = final_row[first[i] + r];
+        std::size_t len = 1;
+        if (row < 0) {
+          ++r;
+          continue;
+        }
+        while (r + len < n && final_row[first[i] + r + len] == row + static_cast<long>(len)) ++len;
+        writer.writeRows("features/" + name, static_cast<std::size_t>(row), len, m.data() + r * dim);
+        r += len;
+      }
+    }
+  }
+  writer.commit();
   sum.merged = true;
   return sum;
 }

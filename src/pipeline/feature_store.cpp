@@ -39,7 +39,7 @@ void FeatureStore::addFailure(const std::string& frame_name, const std::string& 
   failure_reasons.push_back(reason);
 }
 
-void FeatureStore::sortFrames() {
+std::vector<int> FeatureStore::sortedOrder() const {
   std::vector<int> order(frames.size());
   std::iota(order.begin(), order.end(), 0);
   auto less = [&](int a, int b) {
@@ -51,6 +51,11 @@ void FeatureStore::sortFrames() {
   std::vector<int> keep;
   for (int i : order)
     if (keep.empty() || frames[keep.back()] != frames[i]) keep.push_back(i);
+  return keep;
+}
+
+void FeatureStore::sortFrames() {
+  const std::vector<int> keep = sortedOrder();
   std::vector<io::FrameId> f;
   for (int i : keep) f.push_back(frames[i]);
   for (auto& [name, m] : features) {
@@ -101,9 +106,8 @@ void FeatureStore::append(const FeatureStore& other) {
   failure_reasons.insert(failure_reasons.end(), other.failure_reasons.begin(), other.failure_reasons.end());
 }
 
-namespace {
-// Everything but the feature matrices.
-void putStoreMetadata(io::ModelArchive& a, const FeatureStore& s) {
+void FeatureStore::putMetadata(io::ModelArchive& a) const {
+  const FeatureStore& s = *this;
   a.putString("store/kind", "kdes-features");
   std::vector<std::string> cats;
   std::vector<int> inst, video, frame;
@@ -121,6 +125,8 @@ void putStoreMetadata(io::ModelArchive& a, const FeatureStore& s) {
   a.putStrings("failures/reasons", s.failure_reasons);
   a.putJson("config", s.config);
 }
+
+namespace {
 // features/<name> is n x dim row-major: exactly the memory of the dim x n column-major
 // matrix (column i = frame i), so the values are copied without a transposed temporary.
 void putFeatures(io::ModelArchive& a, const std::string& name, const Eigen::MatrixXf& m) {
@@ -131,14 +137,14 @@ void putFeatures(io::ModelArchive& a, const std::string& name, const Eigen::Matr
 
 void FeatureStore::save(const std::string& path) const {
   io::ModelArchive a;
-  putStoreMetadata(a, *this);
+  putMetadata(a);
   for (const auto& [name, m] : features) putFeatures(a, name, m);
   a.save(path);
 }
 
 void FeatureStore::saveAndRelease(const std::string& path) {
   io::ModelArchive a;
-  putStoreMetadata(a, *this);
+  putMetadata(a);
   for (auto& [name, m] : features) {
     putFeatures(a, name, m);
     m = Eigen::MatrixXf();

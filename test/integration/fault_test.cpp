@@ -12,6 +12,8 @@
 
 #include <Eigen/Core>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <random>
 
 #include "fault_runner.h"
@@ -105,6 +107,19 @@ int framesInParts(const fs::path& parts) {
     if (p.contains("frames/category")) n += static_cast<int>(p.getJson("frames/category").size());
   }
   return n;
+}
+
+std::string readAll(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+/// Names of the hidden files (writers' temporaries) directly in `dir`.
+std::vector<std::string> hiddenFiles(const fs::path& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename().string()[0] == '.') out.push_back(e.path().filename().string());
+  return out;
 }
 
 /// No visible file that is not a complete store (temporaries are hidden: ".name.tmp-...").
@@ -219,6 +234,25 @@ TEST_F(FaultTest, FileSizeLimitGivesAClearErrorAndAResumableState) {
     ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
     EXPECT_NE(resumed.output.find("resuming: 30 of 30"), std::string::npos) << resumed.output;
     expectSameArchive(ref, out / "features.h5");
+  }
+  // (c) A finished folder merged again under the limit (features.h5 is streamed to a
+  // temporary whose space is reserved first): the previous features.h5 stays as it was, the
+  // temporary is gone, and so is the one a merge killed earlier left behind.
+  {
+    const fs::path out = tmp_.path() / "limit-remerge";
+    ASSERT_EQ(run(out, 2).exit_code, 0);
+    const std::string before = readAll(out / "features.h5");
+    std::ofstream(out / ".features.h5.tmp.Kill3d") << std::string(4096, 'x');
+    RunOptions o;
+    o.file_size_limit = 48000;
+    const RunResult r = run(out, 2, o);
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_EQ(r.signal, 0) << r.output;
+    EXPECT_NE(r.output.find((out / "features.h5").string()), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("File too large"), std::string::npos) << r.output;
+    EXPECT_TRUE(readAll(out / "features.h5") == before) << "the previous store was changed";
+    EXPECT_TRUE(hiddenFiles(out).empty()) << hiddenFiles(out).front();
+    expectOnlyCompleteFiles(out);
   }
 }
 

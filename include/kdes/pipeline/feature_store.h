@@ -18,6 +18,10 @@
 
 #include "kdes/io/frame_id.h"
 
+namespace kdes::io {
+class ModelArchive;
+}
+
 namespace kdes::pipeline {
 
 struct FeatureStore {
@@ -37,11 +41,17 @@ struct FeatureStore {
 
   /// Sorted into natural frame order, duplicates (same frame id) removed keeping the first.
   void sortFrames();
+  /// The frames sortFrames() keeps, as positions in `frames`, in their sorted order
+  /// (stable natural order; of several frames with the same id, the first).
+  std::vector<int> sortedOrder() const;
   /// Frames of `other` appended (descriptors must match); failures merged.
   void append(const FeatureStore& other);
 
   /// Atomic save; throws io::ModelFileError naming the file.
   void save(const std::string& path) const;
+  /// Every entry of the file but the features/<descriptor> matrices (store/kind, frames/*,
+  /// failures/*, config), for writers that stream the features (io::ModelArchiveWriter).
+  void putMetadata(io::ModelArchive& archive) const;
   /// The same file as save(), but each descriptor's matrix is released as soon as it is
   /// in the archive being written (the features are empty afterwards): a large merged
   /// store needs about twice its size in memory (archive + HDF5 image), not three times.

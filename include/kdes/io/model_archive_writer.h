@@ -1,0 +1,93 @@
+#pragma once
+// ModelArchiveWriter: writes a kdes archive (docs/model_file.md) whose large matrices never
+// have to be whole in memory: the caller hands their rows over in blocks, in any order.
+//
+// The file is the same format as io::ModelArchive::save writes (same groups, attributes,
+// per-entry FNV-1a checksums and root checksum; ModelArchive::load reads it unchanged).
+// Use it for stores that would not fit in memory twice, e.g. kdes_extract's final merge:
+//
+//   ModelArchiveWriter w("out/features.h5");
+//   w.put(metadata);                                  // small entries, written whole
+//   w.declareMatrix("features/depth-gradient", n, 14000);
+//   w.open();                                         // creates and reserves the file
+//   w.writeRows("features/depth-gradient", first_row, count, rows);  // any order
+//   w.commit();                                       // checksums, fsync, rename
+//
+// How it stays safe on a full disk. libhdf5 1.10 does not survive a failed write() on a
+// real file (closing it afterwards segfaults, docs/reliability.md Findings 1), so HDF5 must
+// never see one. open() therefore reserves the file's whole size before HDF5 writes any
+// byte: the exact raw size of every entry plus a generous bound for HDF5's metadata,
+// reserved with posix_fallocate on the temporary `.<name>.tmp.XXXXXX` in the target's
+// folder. A full disk or a file-size limit is then a ModelFileError (kind Io) naming the
+// file ("... No space left on device" / "File too large") before any data is written;
+// every later write lands inside the reserved space. commit() reads every streamed matrix
+// back in blocks to compute its checksum (rows may arrive in any order; this also reads
+// the written data once), writes the checksums, closes the file, cuts it to HDF5's end of
+// allocation, fsyncs, renames it over the target and fsyncs the folder. Readers see the
+// old file or the new one, never a partial one. Any error, or destruction without commit(),
+// removes the temporary; a killed process leaves it behind (hidden), and
+// removeStaleTemporaries() deletes those that no live writer holds (each writer keeps an
+// open-file-description lock on its temporary).
+//
+// Memory: the small entries, one bit per streamed row, and a 4 MiB read-back buffer.
+// Not thread-safe (one writer per thread); HDF5 calls are serialised with ModelArchive's.
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "kdes/io/model_archive.h"
+
+namespace kdes::io {
+
+class ModelArchiveWriter {
+ public:
+  /// Nothing is created until open().
+  explicit ModelArchiveWriter(std::string path);
+  /// Without a successful commit(): the temporary is removed, the target is untouched.
+  ~ModelArchiveWriter();
+  ModelArchiveWriter(const ModelArchiveWriter&) = delete;
+  ModelArchiveWriter& operator=(const ModelArchiveWriter&) = delete;
+
+  // ---- before open() ----
+  /// Every entry of `small` becomes an entry of the file, written whole by open().
+  void put(const ModelArchive& small);
+  /// A matrix_f32 (kind MatrixF32) or matrix_f64 (MatrixF64) entry of rows x cols whose
+  /// rows are written later with writeRows. Names follow ModelArchive's rules; a name
+  /// already declared or put is std::invalid_argument.
+  void declareMatrix(const std::string& name, ModelArchive::EntryKind kind, std::size_t rows,
+                     std::size_t cols);
+
+  /// Creates the temporary file, reserves its size, creates every entry and writes the
+  /// small ones. Throws ModelFileError (Io) naming the target, e.g. on a full disk.
+  void open();
+
+  // ---- after open() ----
+  /// Rows first_row .. first_row + count - 1 of a declared matrix, row-major (count x cols
+  /// values). Any order; a row written twice keeps the last values. Throws
+  /// std::invalid_argument for an unknown name, another scalar type or rows out of range.
+  void writeRows(const std::string& name, std::size_t first_row, std::size_t count,
+                 const float* rows);
+  void writeRows(const std::string& name, std::size_t first_row, std::size_t count,
+                 const double* rows);
+
+  /// Checksums, then the file replaces the target atomically. Every row of every declared
+  /// matrix must have been written (else std::logic_error naming the entry and the row).
+  void commit();
+  /// Gives up: the temporary is removed (also done by the destructor). Never throws.
+  void abort() noexcept;
+
+  const std::string& path() const { return path_; }
+  /// Bytes reserved for the file by open() (0 before); the final file is at most this big.
+  std::uint64_t reservedBytes() const;
+
+  /// Removes the hidden temporaries `.<name>.tmp.*` of `path` left by killed writers (the
+  /// ones no live ModelArchiveWriter holds). Returns how many were removed.
+  static int removeStaleTemporaries(const std::string& path);
+
+ private:
+  struct Impl;
+  std::string path_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace kdes::io

@@ -1,0 +1,73 @@
+#pragma once
+// Internal to the io layer: the HDF5 pieces shared by ModelArchive (whole archives built in
+// memory, model_archive.cpp) and ModelArchiveWriter (streamed archives written to disk,
+// model_archive_writer.cpp), so that both write exactly the layout of docs/model_file.md
+// and hash with one definition of the checksums. Not installed; not a public API.
+#include <H5Cpp.h>
+
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "kdes/io/model_archive.h"
+
+namespace kdes::io::detail {
+
+/// The serial HDF5 library is not thread-safe: every HDF5 call of kdes holds this lock.
+std::mutex& hdf5Mutex();
+/// Switches HDF5's automatic error printing off (once per process).
+void silenceHdf5();
+/// HDF5's error stack after `e`, innermost message last, as one line (the stack is cleared).
+std::string hdf5Detail(const H5::Exception& e);
+
+/// '/'-separated components of an entry name.
+std::vector<std::string> splitName(const std::string& name);
+
+/// Fixed-length, NUL-padded UTF-8 string type of `n` bytes (at least 1).
+H5::StrType fixedStringType(std::size_t n);
+void writeStringAttr(H5::H5Object& obj, const char* name, const std::string& value);
+template <typename T>
+void writeScalarAttr(H5::H5Object& obj, const char* name, const H5::PredType& file_type,
+                     const H5::PredType& mem_type, T value) {
+  H5::Attribute a = obj.createAttribute(name, file_type, H5::DataSpace(H5S_SCALAR));
+  a.write(mem_type, &value);
+}
+
+/// Property lists of every kdes archive: HDF5 >= 1.8 object headers (with checksums), no
+/// object modification times (the same content gives the same bytes), strong close.
+struct ArchivePropertyLists {
+  ArchivePropertyLists();
+  H5::FileAccPropList fapl;
+  H5::FileCreatPropList fcpl;
+  H5::DSetCreatPropList dcpl;
+  H5::PropList gcpl{H5P_GROUP_CREATE};
+};
+
+/// Writes the root attributes (format, format_version, writer, entry_count, checksum), in
+/// this order.
+void writeRootAttributes(H5::Group& root, std::uint64_t entry_count, std::uint64_t root_checksum);
+/// Opens (creating on first use, in `groups`) the groups of `name` below `root` and returns
+/// the parent group of its dataset.
+H5::Group parentGroup(H5::Group& root, const std::string& name,
+                      std::map<std::string, H5::Group>& groups, const H5::PropList& gcpl);
+/// Creates and writes the dataset of one in-memory entry with its "kind" and "fnv1a64"
+/// attributes (the checksum of `e`).
+void writeEntry(H5::Group& parent, const std::string& leaf, const std::string& name,
+                const ModelArchive::Entry& e, const H5::DSetCreatPropList& dcpl);
+
+/// FNV-1a 64 of the part of an entry's checksum before its payload: the name, a 0 byte,
+/// the kind name, a 0 byte, each dimension as uint64 little-endian (docs/model_file.md).
+std::uint64_t entryChecksumPrefix(const std::string& name, ModelArchive::EntryKind kind,
+                                  const std::vector<std::uint64_t>& shape);
+/// The root checksum over (name, entry checksum) pairs in byte-wise sorted name order.
+std::uint64_t rootChecksumOf(const std::vector<std::pair<std::string, std::uint64_t>>& sorted);
+
+/// Bob Jenkins' lookup3 (hashlittle, initial value 0): HDF5's metadata checksum.
+std::uint32_t lookup3(const unsigned char* k, std::size_t length);
+/// Offset of the superblock's "end of file address" (versions 2 and 3, 8-byte offsets).
+constexpr std::size_t kSuperblockEofOffset = 28;
+
+}  // namespace kdes::io::detail
