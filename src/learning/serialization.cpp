@@ -4,25 +4,11 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "kdes/io/archive_group.h"
 #include "kdes/io/json_fields.h"
 
 namespace kdes::learning {
 namespace {
-
-using io::ModelFileError;
-
-void expectType(const io::ModelArchive& a, const std::string& group, const std::string& type) {
-  const std::string& t = a.getString(group + "/type");
-  if (t != type)
-    throw ModelFileError(ModelFileError::Kind::BadContent, a.source(),
-                         "group '" + group + "' holds a '" + t + "', expected a '" + type + "'");
-}
-
-[[noreturn]] void bad(const io::ModelArchive& a, const std::string& group,
-                      const std::string& what) {
-  throw ModelFileError(ModelFileError::Kind::BadContent, a.source(),
-                       "group '" + group + "': " + what);
-}
 
 Eigen::MatrixXd column(const std::vector<double>& v) {
   return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
@@ -48,7 +34,7 @@ void saveLinearSVM(io::ModelArchive& a, const std::string& g, const LinearSVM& s
 }
 
 LinearSVM loadLinearSVM(const io::ModelArchive& a, const std::string& g) {
-  expectType(a, g, "linear_svm");
+  io::expectGroupType(a, g, "linear_svm");
   LinearSVMParams p;
   try {
     io::JsonFields f(a.getJson(g + "/params"), "params");
@@ -59,7 +45,7 @@ LinearSVM loadLinearSVM(const io::ModelArchive& a, const std::string& g) {
     p.rand_seed = f.get<unsigned>("rand_seed");
     f.finish();
   } catch (const std::invalid_argument& e) {
-    bad(a, g, e.what());
+    io::badGroup(a, g, e.what());
   }
   LinearSVMModel m;
   m.dim = a.getInts(g + "/dim", 1)[0];
@@ -71,7 +57,7 @@ LinearSVM loadLinearSVM(const io::ModelArchive& a, const std::string& g) {
     svm.setModel(std::move(m));
     return svm;
   } catch (const std::invalid_argument& e) {
-    bad(a, g, e.what());
+    io::badGroup(a, g, e.what());
   }
 }
 
@@ -98,7 +84,7 @@ void saveKernelSVM(io::ModelArchive& a, const std::string& g, const KernelSVM& s
 }
 
 KernelSVM loadKernelSVM(const io::ModelArchive& a, const std::string& g) {
-  expectType(a, g, "kernel_svm");
+  io::expectGroupType(a, g, "kernel_svm");
   KernelSVMParams p;
   KernelSVMModel m;
   try {
@@ -113,7 +99,7 @@ KernelSVM loadKernelSVM(const io::ModelArchive& a, const std::string& g) {
     m.dim = f.get<int>("dim");
     f.finish();
   } catch (const std::invalid_argument& e) {
-    bad(a, g, e.what());
+    io::badGroup(a, g, e.what());
   }
   m.labels = a.getInts(g + "/labels");
   const long k = static_cast<long>(m.labels.size());
@@ -131,7 +117,7 @@ KernelSVM loadKernelSVM(const io::ModelArchive& a, const std::string& g) {
     svm.setModel(std::move(m));
     return svm;
   } catch (const std::invalid_argument& e) {
-    bad(a, g, e.what());
+    io::badGroup(a, g, e.what());
   }
 }
 
@@ -147,7 +133,7 @@ void saveFeatureScaler(io::ModelArchive& a, const std::string& g, const FeatureS
 }
 
 FeatureScaler loadFeatureScaler(const io::ModelArchive& a, const std::string& g) {
-  expectType(a, g, "feature_scaler");
+  io::expectGroupType(a, g, "feature_scaler");
   FeatureScalerParams p;
   std::string mode;
   try {
@@ -157,9 +143,9 @@ FeatureScaler loadFeatureScaler(const io::ModelArchive& a, const std::string& g)
     p.upper = f.get<double>("upper");
     f.finish();
   } catch (const std::invalid_argument& e) {
-    bad(a, g, e.what());
+    io::badGroup(a, g, e.what());
   }
-  if (mode != "minmax" && mode != "standardize") bad(a, g, "unknown scaling mode '" + mode + "'");
+  if (mode != "minmax" && mode != "standardize") io::badGroup(a, g, "unknown scaling mode '" + mode + "'");
   p.mode = mode == "minmax" ? ScalingMode::MinMax : ScalingMode::Standardize;
   FeatureScalerModel m;
   m.scale = a.getMatrix<Eigen::MatrixXd>(g + "/scale", -1, 1).col(0);

@@ -3,28 +3,10 @@
 
 #include <stdexcept>
 
+#include "kdes/io/archive_group.h"
 #include "kdes/io/json_fields.h"
 
 namespace kdes::pooling {
-namespace {
-
-using io::ModelFileError;
-
-void expectType(const io::ModelArchive& a, const std::string& group, const std::string& type) {
-  const std::string& t = a.getString(group + "/type");
-  if (t != type)
-    throw ModelFileError(ModelFileError::Kind::BadContent, a.source(),
-                         "group '" + group + "' holds a '" + t + "', expected a '" + type + "'");
-}
-
-[[noreturn]] void bad(const io::ModelArchive& a, const std::string& group,
-                      const std::string& what) {
-  throw ModelFileError(ModelFileError::Kind::BadContent, a.source(),
-                       "group '" + group + "': " + what);
-}
-
-}  // namespace
-
 nlohmann::json toJson(const EMKParams& p) {
   return {{"gamma", p.gamma},
           {"ridge", p.ridge},
@@ -52,12 +34,12 @@ void saveEMK(io::ModelArchive& a, const std::string& group, const EMK& emk) {
 }
 
 EMK loadEMK(const io::ModelArchive& a, const std::string& group) {
-  expectType(a, group, "emk");
+  io::expectGroupType(a, group, "emk");
   EMKParams p;
   try {
     p = emkParamsFromJson(a.getJson(group + "/params"));
   } catch (const std::invalid_argument& e) {
-    bad(a, group, e.what());
+    io::badGroup(a, group, e.what());
   }
   EMKModel m;
   m.words = a.getMatrix<Eigen::MatrixXf>(group + "/words");
@@ -70,7 +52,7 @@ EMK loadEMK(const io::ModelArchive& a, const std::string& group) {
     emk.setModel(std::move(m));
     return emk;
   } catch (const std::invalid_argument& e) {
-    bad(a, group, e.what());
+    io::badGroup(a, group, e.what());
   }
 }
 
@@ -80,7 +62,7 @@ EMK loadEMK(const io::ModelArchive& a, const std::string& group, const EMKParams
   if (p.gamma != expected.gamma || p.ridge != expected.ridge ||
       p.pyramid_levels != expected.pyramid_levels ||
       p.strongest_per_word != expected.strongest_per_word)
-    bad(a, group,
+    io::badGroup(a, group,
         "stored EMK parameters " + toJson(p).dump() + " differ from the configuration " +
             toJson(expected).dump());
   return emk;
@@ -97,7 +79,7 @@ void savePCA(io::ModelArchive& a, const std::string& group, const PCA& pca) {
 }
 
 PCA loadPCA(const io::ModelArchive& a, const std::string& group) {
-  expectType(a, group, "pca");
+  io::expectGroupType(a, group, "pca");
   PCAParams p;
   try {
     io::JsonFields f(a.getJson(group + "/params"), "params");
@@ -105,7 +87,7 @@ PCA loadPCA(const io::ModelArchive& a, const std::string& group) {
     p.whiten = f.get<bool>("whiten");
     f.finish();
   } catch (const std::invalid_argument& e) {
-    bad(a, group, e.what());
+    io::badGroup(a, group, e.what());
   }
   PCAModel m;
   const Eigen::MatrixXf mean = a.getMatrix<Eigen::MatrixXf>(group + "/mean", -1, 1);
@@ -117,7 +99,7 @@ PCA loadPCA(const io::ModelArchive& a, const std::string& group) {
   try {
     pca.setModel(std::move(m));
   } catch (const std::invalid_argument& e) {
-    bad(a, group, e.what());
+    io::badGroup(a, group, e.what());
   }
   return pca;
 }
