@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
   app.add_option("--stage", stage, "codebooks: only learn the codebooks; features: require them; all: both")
       ->check(CLI::IsMember({"all", "codebooks", "features"}))
       ->capture_default_str();
-  app.add_option("--config", config_file, "JSON file of parameters (defaults: the reference package's)");
+  app.add_option("--config", config_file, "JSON (or .yaml/.yml YAML) file of parameters (defaults: the reference package's)");
   app.add_option("--batch", batch, "frames per part file (the unit of resumption)")->check(CLI::PositiveNumber);
   if (int rc = app::parse(app, argc, argv); rc >= 0) return rc;
 

@@ -43,6 +43,14 @@ if(NOT TARGET kdes_ext::hdf5)
     INTERFACE_LINK_LIBRARIES "${HDF5_LIBRARIES}"
     INTERFACE_COMPILE_OPTIONS "${HDF5_DEFINITIONS}")
 endif()
+# libyaml (YAML config files; a C library without a CMake config).
+if(NOT TARGET kdes_ext::yaml)
+  find_path(KDES_YAML_INCLUDE_DIR yaml.h REQUIRED)
+  find_library(KDES_YAML_LIBRARY NAMES yaml REQUIRED)
+  add_library(kdes_ext::yaml UNKNOWN IMPORTED)
+  set_target_properties(kdes_ext::yaml PROPERTIES IMPORTED_LOCATION "${KDES_YAML_LIBRARY}"
+    INTERFACE_INCLUDE_DIRECTORIES "${KDES_YAML_INCLUDE_DIR}")
+endif()
 # OpenBLAS (runtime-dispatching kernels, safe for the non-AVX PCL build) with its cblas.h.
 if(NOT TARGET kdes_ext::blas)
   find_library(KDES_OPENBLAS_LIBRARY NAMES openblas REQUIRED)

@@ -57,5 +57,7 @@ kdes_add_fuzzer(fuzz_model_archive SOURCES ${_fuzz_dir}/fuzz_model_archive.cpp L
 # (they need only io and header-only parameter structs).
 kdes_add_fuzzer(fuzz_config SOURCES ${_fuzz_dir}/fuzz_config.cpp ${PROJECT_SOURCE_DIR}/src/pipeline/config.cpp
   ${PROJECT_SOURCE_DIR}/src/pipeline/descriptor_set.cpp LAYERS io LIBS kdes_ext::pcl Eigen3::Eigen)
+kdes_add_fuzzer(fuzz_yaml_config SOURCES ${_fuzz_dir}/fuzz_yaml_config.cpp ${PROJECT_SOURCE_DIR}/src/pipeline/config.cpp
+  ${PROJECT_SOURCE_DIR}/src/pipeline/descriptor_set.cpp LAYERS io LIBS kdes_ext::pcl Eigen3::Eigen)
 kdes_add_fuzzer(fuzz_feature_store SOURCES ${_fuzz_dir}/fuzz_feature_store.cpp
   ${PROJECT_SOURCE_DIR}/src/pipeline/feature_store.cpp LAYERS io LIBS Eigen3::Eigen)

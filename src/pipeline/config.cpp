@@ -1,14 +1,18 @@
 #include "kdes/pipeline/config.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <set>
 #include <stdexcept>
 #include <type_traits>
 
 #include "kdes/io/json_fields.h"
+#include "kdes/io/yaml_json.h"
 #include "kdes/pooling/emk_defaults.h"
 
 // Enum names in config files.
@@ -286,14 +290,28 @@ PipelineConfig configFromJson(const nlohmann::json& j) {
   return c;
 }
 
+bool isYamlPath(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  std::string lower;
+  for (char ch : ext) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return lower == ".yaml" || lower == ".yml";
+}
+
 PipelineConfig loadConfigFile(const std::string& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot open config file");
   json j;
-  try {
-    j = json::parse(in);
-  } catch (const std::exception& e) {
-    throw std::runtime_error(path + ": not valid JSON: " + e.what());
+  if (isYamlPath(path)) {
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (in.bad()) throw std::runtime_error(path + ": read error");
+    j = io::parseYaml(text, path);  // throws "<path>: not valid YAML: ..."
+    if (j.is_null()) j = json::object();  // an empty YAML file: the defaults
+  } else {
+    try {
+      j = json::parse(in);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(path + ": not valid JSON: " + e.what());
+    }
   }
   try {
     return configFromJson(j);

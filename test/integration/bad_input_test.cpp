@@ -291,4 +291,43 @@ TEST_F(BadInputTest, BadModelsStoresAndCloudsAreNamed) {
   }
 }
 
+// Config files (JSON and YAML) that cannot be used: an input error (exit 2) naming the file
+// and the problem, before anything is written.
+TEST_F(BadInputTest, BadConfigFilesAreNamedAndWriteNothing) {
+  const fs::path dir = tmp_.path() / "bad-config";
+  fs::create_directories(dir);
+  struct Case {
+    const char* name;
+    const char* text;
+    const char* problem;
+  };
+  const std::vector<Case> cases = {
+      {"typo.json", R"({"codebook":{"wordz":20}})", "unknown key codebook.wordz"},
+      {"syntax.json", R"({"codebook":{"words":20})", "not valid JSON"},
+      {"float.yaml", "codebook:\n  words: 2.5\n", "codebook.words: value 2.5 is not an integer"},
+      {"typo.yml", "codebook:\n  wordz: 20\n", "unknown key codebook.wordz"},
+      {"syntax.yaml", "codebook: [1, 2\n", "not valid YAML"},
+      {"alias.yaml", "a: &x 1\nb: *x\n", "not valid YAML: anchors (&name) are not supported (line 1)"},
+      {"absent.yaml", nullptr, "cannot open config file"},
+  };
+  for (const Case& c : cases) {
+    const fs::path cfg = dir / c.name;
+    if (c.text) std::ofstream(cfg) << c.text;
+    const fs::path out = dir / (std::string("out-") + c.name);
+    const RunResult r = run("kdes_extract", {src_.string(), "-o", out.string(), "--descriptors", "size", "--instance",
+                                             "box_1", "--config", cfg.string()});
+    EXPECT_EQ(r.exit_code, 2) << c.name << ": " << r.output;
+    expectNamed(r, cfg.string(), c.name);
+    EXPECT_NE(r.output.find(c.problem), std::string::npos) << c.name << ": " << r.output;
+    EXPECT_FALSE(fs::exists(out / "features.h5")) << c.name;
+  }
+  // The same settings as a good YAML file are accepted.
+  const fs::path good_yaml = dir / "good.yaml";
+  std::ofstream(good_yaml) << "codebook:\n  words: 20\n  max_frames: 30\n";
+  const RunResult ok = run("kdes_extract", {src_.string(), "-o", (dir / "out-good").string(), "--descriptors", "size",
+                                            "--instance", "box_1", "--config", good_yaml.string()});
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  EXPECT_TRUE(fs::exists(dir / "out-good" / "features.h5"));
+}
+
 }  // namespace

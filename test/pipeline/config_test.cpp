@@ -2,10 +2,12 @@
 // outside a field's range are errors naming the key; nothing is silently clamped).
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <limits>
 #include <string>
 
 #include "kdes/pipeline/config.h"
+#include "test_utils.h"
 
 using kdes::pipeline::configFromJson;
 using kdes::pipeline::PipelineConfig;
@@ -82,4 +84,63 @@ TEST(Config, NumbersOutsideTheFieldsRangeOrKindAreErrors) {
   // In-range extremes still parse.
   EXPECT_EQ(configFromJson(json::parse(R"({"codebook":{"words":2147483647}})")).codebook.words, 2147483647);
   EXPECT_EQ(configFromJson(json::parse(R"({"codebook":{"words":-2147483648}})")).codebook.words, -2147483647 - 1);
+}
+
+// A YAML config file (.yaml / .yml) is the same config as the JSON file it denotes: the
+// same strict reader sees the same document, so the same errors name the same keys.
+TEST(Config, YamlFilesAreTheSameConfigAsTheirJson) {
+  kdes::test::TempDir tmp("config_yaml");
+  auto write = [&](const std::string& name, const std::string& text) {
+    const std::string p = (tmp.path() / name).string();
+    std::ofstream(p) << text;
+    return p;
+  };
+  const std::string yaml =
+      "# spin with smaller normals, fewer words\n"
+      "seed: 303\n"
+      "codebook:\n"
+      "  words: 200\n"
+      "  max_frames: 0\n"
+      "spin:\n"
+      "  radius: 0.04\n"
+      "  normals: {half_window: 3, method: depth}\n"
+      "emk:\n"
+      "  spin:\n"
+      "    strongest_per_word: false\n"
+      "    pyramid_levels: [1, 2]\n"
+      "covariance:\n"
+      "  features: 'PDNKk'\n";
+  const std::string json_text =
+      R"({"seed":303,"codebook":{"words":200,"max_frames":0},"spin":{"radius":0.04,"normals":{"half_window":3,"method":"depth"}},)"
+      R"("emk":{"spin":{"strongest_per_word":false,"pyramid_levels":[1,2]}},"covariance":{"features":"PDNKk"}})";
+  const PipelineConfig from_yaml = kdes::pipeline::loadConfigFile(write("c.yaml", yaml));
+  const PipelineConfig from_json = kdes::pipeline::loadConfigFile(write("c.json", json_text));
+  EXPECT_EQ(toJson(from_yaml), toJson(from_json));
+  EXPECT_EQ(from_yaml.codebook.words, 200);
+  EXPECT_EQ(from_yaml.spin.normals.half_window, 3);
+  EXPECT_EQ(toJson(kdes::pipeline::loadConfigFile(write("C.YML", yaml))), toJson(from_json));
+  // An empty YAML file is the defaults.
+  EXPECT_EQ(toJson(kdes::pipeline::loadConfigFile(write("empty.yaml", "# nothing\n"))), toJson(PipelineConfig()));
+
+  auto errorOfFile = [&](const std::string& name, const std::string& text) -> std::string {
+    try {
+      kdes::pipeline::loadConfigFile(write(name, text));
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  // The strict reader's errors, now for YAML: unknown key, an integer field given 2.5 or a
+  // quoted "200", a top level that is not a mapping; each names the file.
+  const std::string p = (tmp.path() / "bad.yaml").string();
+  EXPECT_EQ(errorOfFile("bad.yaml", "codebook:\n  wordz: 200\n"), p + ": config: unknown key codebook.wordz");
+  EXPECT_NE(errorOfFile("bad.yaml", "codebook:\n  words: 2.5\n").find(p + ": config: codebook.words: value 2.5 is not an integer"),
+            std::string::npos);
+  EXPECT_NE(errorOfFile("bad.yaml", "codebook:\n  words: '200'\n").find("codebook.words"), std::string::npos);
+  EXPECT_NE(errorOfFile("bad.yaml", "- 1\n- 2\n").find(p + ": config: the top level must be a JSON object"),
+            std::string::npos);
+  // YAML syntax errors name the file and the line.
+  EXPECT_NE(errorOfFile("bad.yaml", "codebook:\n  words: [1, 2\n").find(p + ": not valid YAML:"), std::string::npos);
+  EXPECT_NE(errorOfFile("bad.yaml", "a: 1\na: 2\n").find("key 'a' appears twice in one mapping (line 2)"),
+            std::string::npos);
 }

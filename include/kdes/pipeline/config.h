@@ -97,7 +97,11 @@ nlohmann::json toJson(const PipelineConfig& c);
 /// Starts from the defaults and applies `j`; throws std::invalid_argument naming the
 /// offending key for unknown keys or values of the wrong type.
 PipelineConfig configFromJson(const nlohmann::json& j);
-/// Reads a JSON config file; throws std::runtime_error naming the file.
+/// Whether `path` names a YAML file (extension .yaml or .yml, any case).
+bool isYamlPath(const std::string& path);
+/// Reads a config file: YAML when isYamlPath(path) (io::parseYaml: the same keys and
+/// values, resolved like YAML 1.2's core schema; an empty file is the defaults), JSON
+/// otherwise. Throws std::runtime_error naming the file.
 PipelineConfig loadConfigFile(const std::string& path);
 
 }  // namespace kdes::pipeline
