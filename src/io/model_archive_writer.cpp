@@ -333,6 +333,9 @@ void ModelArchiveWriter::open() {
     silenceHdf5();
     try {
       ArchivePropertyLists pl;  // sec2 driver (HDF5's default): a file on disk
+      // No flock by HDF5: the temporary is ours (and holds our lock), and flock fails on
+      // file systems without it (some NFS and Lustre mounts), where saves never needed it.
+      H5Pset_file_locking(pl.fapl.getId(), false, true);
       m.file = std::make_unique<H5::H5File>(m.tmp, H5F_ACC_TRUNC, pl.fcpl, pl.fapl);
       m.hdf5_open = true;
       // 2. The reservation for good (H5Fcreate truncated the file we hold; it wrote nothing).
