@@ -1,5 +1,6 @@
-// Bad-input corpus (issue 8), built by the test in a temporary folder (nothing binary is
-// committed): truncated PNGs, 8-bit and colour depth maps, swapped colour/depth, empty
+// Bad-input corpus (issue 8), built by the test under <build>/test/data/bad/<test name>/
+// (nothing binary is committed; each run rebuilds it, and it is left in place so the apps
+// can be run on it by hand): truncated PNGs, 8-bit and colour depth maps, swapped colour/depth, empty
 // files, all-zero depth, garbage masks and _loc.txt, unreadable files (a folder or a
 // dangling link in place of a PNG), crop/depth size mismatch, names that do not parse,
 // NaN-filled and garbage PCD clouds, a model of another descriptor set, a feature store
@@ -41,6 +42,12 @@ class BadInputTest : public ::testing::Test {
     for (const char* a : {"kdes_extract", "kdes_info", "kdes_train", "kdes_predict"}) KDES_REQUIRE_APP(a);
     src_ = kdes::test::sourceDir() / "data" / "synthetic";
     KDES_REQUIRE_PATH(src_);
+    // The corpus of this test: <build>/test/data/bad/<test name>/, rebuilt from scratch
+    // (tests run as separate processes, possibly in parallel: one folder each).
+    bad_root_ = fs::path(KDES_BINARY_DIR) / "test" / "data" / "bad" /
+                ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    fs::remove_all(bad_root_);
+    fs::create_directories(bad_root_);
     config_ = tmp_.path() / "config.json";
     std::ofstream(config_) << R"({"codebook":{"words":20,"max_frames":30}})";
   }
@@ -73,7 +80,7 @@ class BadInputTest : public ::testing::Test {
 
   /// A dataset folder box/box_1 with three clean frames and one bad frame per defect.
   fs::path buildCorpus() {
-    const fs::path root = tmp_.path() / "bad" / "dataset", dir = root / "box" / "box_1";
+    const fs::path root = bad_root_ / "dataset", dir = root / "box" / "box_1";
     fs::create_directories(dir);
     const fs::path from = src_ / "box" / "box_1";
     const char* kinds[] = {"crop.png", "depthcrop.png", "maskcrop.png", "loc.txt"};
@@ -141,6 +148,7 @@ class BadInputTest : public ::testing::Test {
   }
 
   kdes::test::TempDir tmp_{"kdes_bad"};
+  fs::path bad_root_;  ///< this test's corpus (SetUp)
   fs::path src_, config_, good_;
   std::vector<BadFrame> bad_;
   int runs_ = 0;
@@ -205,7 +213,7 @@ TEST_F(BadInputTest, BadFramesAreSkippedNamedAndListedByEveryApp) {
 }
 
 TEST_F(BadInputTest, FoldersWithoutFramesAndUnparsableNamesAreInputErrors) {
-  const fs::path root = tmp_.path() / "bad" / "names", dir = root / "box" / "box_1";
+  const fs::path root = bad_root_ / "names", dir = root / "box" / "box_1";
   fs::create_directories(dir);
   const std::string png = readBytes(src_ / "box" / "box_1" / "box_1_1_1_depthcrop.png");
   for (const char* n : {"box_1_x_3_depthcrop.png", "box__1_1_depthcrop.png", "box_1_1_-1_depthcrop.png", "box_1_1_1_depthcrop.jpg"})
@@ -233,7 +241,7 @@ TEST_F(BadInputTest, FoldersWithoutFramesAndUnparsableNamesAreInputErrors) {
 TEST_F(BadInputTest, BadModelsStoresAndCloudsAreNamed) {
   trainGood();
   const fs::path model = good_ / "model.h5", store = good_ / "features.h5";
-  const fs::path bad = tmp_.path() / "bad" / "files";
+  const fs::path bad = bad_root_ / "files";
   fs::create_directories(bad);
   const std::string frame = (src_ / "box" / "box_1" / "box_1_1_1_depthcrop.png").string();
 
@@ -294,7 +302,7 @@ TEST_F(BadInputTest, BadModelsStoresAndCloudsAreNamed) {
 // Config files (JSON and YAML) that cannot be used: an input error (exit 2) naming the file
 // and the problem, before anything is written.
 TEST_F(BadInputTest, BadConfigFilesAreNamedAndWriteNothing) {
-  const fs::path dir = tmp_.path() / "bad-config";
+  const fs::path dir = bad_root_ / "config";
   fs::create_directories(dir);
   struct Case {
     const char* name;
