@@ -10,6 +10,7 @@
 #include <set>
 #include <stdexcept>
 #include <type_traits>
+#include <vector>
 
 #include "kdes/io/json_fields.h"
 #include "kdes/io/yaml_json.h"
@@ -51,7 +52,14 @@ struct Writer {
 // Numbers are checked before conversion: nlohmann's get<int>() of 1e99 (or of 2^40) is a
 // float-to-int overflow, undefined behaviour (found by test/fuzz/fuzz_config). Integer
 // fields take JSON integers in the type's range, floating fields finite numbers in range,
-// booleans only true/false (io::jsonFits, shared with the model-file readers).
+// booleans only true/false (io::jsonFits, shared with the model-file readers); the same
+// for every element of a list field (`pyramid_levels: [1e99]`, or `[.nan]` from YAML, found
+// by test/fuzz/fuzz_yaml_config).
+template <class T>
+struct IsVector : std::false_type {};
+template <class E, class A>
+struct IsVector<std::vector<E, A>> : std::true_type {};
+
 struct Reader {
   const json& j;
   std::string path;
@@ -65,6 +73,16 @@ struct Reader {
     if constexpr (std::is_arithmetic_v<T>) {
       if (!io::jsonFits<T>(x))
         throw std::invalid_argument("config: " + path + key + ": value " + x.dump() + " is not " + io::jsonKindName<T>());
+    } else if constexpr (IsVector<T>::value) {
+      using E = typename T::value_type;
+      if constexpr (std::is_arithmetic_v<E>) {
+        if (!x.is_array())
+          throw std::invalid_argument("config: " + path + key + ": value " + x.dump() + " is not a list");
+        for (const json& e : x)
+          if (!io::jsonFits<E>(e))
+            throw std::invalid_argument("config: " + path + key + ": element " + e.dump() + " is not " +
+                                        io::jsonKindName<E>());
+      }
     }
     try {
       parsed = x.get<T>();

@@ -81,6 +81,22 @@ TEST(Config, NumbersOutsideTheFieldsRangeOrKindAreErrors) {
       EXPECT_NE(std::string(e.what()).find("a finite number"), std::string::npos);
     }
   }
+  // Every element of a list field is checked too (fuzz_yaml_config found [.nan], i.e. a
+  // NaN converted to int; 1e99 in JSON is the same undefined behaviour).
+  for (const char* bad : {R"({"emk":{"spin":{"pyramid_levels":[1, 1e99]}}})", R"({"emk":{"spin":{"pyramid_levels":[2.5]}}})",
+                          R"({"emk":{"spin":{"pyramid_levels":[true]}}})", R"({"emk":{"spin":{"pyramid_levels":3}}})"}) {
+    const std::string e = errorOf(bad);
+    EXPECT_NE(e.find("config: emk.spin.pyramid_levels: "), std::string::npos) << bad << " -> " << e;
+  }
+  EXPECT_EQ(errorOf(R"({"emk":{"spin":{"pyramid_levels":[1, 1e99]}}})"),
+            "config: emk.spin.pyramid_levels: element 1e+99 is not an integer in [-2147483648, 2147483647]");
+  {
+    json j;
+    j["emk"]["spin"]["pyramid_levels"] = {1, std::numeric_limits<double>::quiet_NaN()};
+    EXPECT_THROW(configFromJson(j), std::invalid_argument);
+  }
+  EXPECT_EQ(configFromJson(json::parse(R"({"emk":{"spin":{"pyramid_levels":[1, 2]}}})")).emk.at(kdes::pipeline::DescriptorType::Spin).pyramid_levels,
+            (std::vector<int>{1, 2}));
   // In-range extremes still parse.
   EXPECT_EQ(configFromJson(json::parse(R"({"codebook":{"words":2147483647}})")).codebook.words, 2147483647);
   EXPECT_EQ(configFromJson(json::parse(R"({"codebook":{"words":-2147483648}})")).codebook.words, -2147483647 - 1);

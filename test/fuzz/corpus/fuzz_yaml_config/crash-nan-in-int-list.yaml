@@ -1,0 +1,5 @@
+words: 20
+emk:
+  spin:
+    pyramid_levels: [.NAN]
+covatures: "PDNKk"
