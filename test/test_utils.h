@@ -1,10 +1,13 @@
 #pragma once
-// Helpers shared by the test suites: where the shared real data is, and temp folders.
+// Helpers shared by the test suites: where the shared real data is, temp folders, file bytes.
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <string>
+#include <vector>
 
 namespace kdes::test {
 
@@ -17,6 +20,17 @@ inline std::filesystem::path sharedDir() {
 inline std::filesystem::path sharedData(const std::string& name) { return sharedDir() / "data" / name; }
 inline std::filesystem::path sharedReference() { return sharedDir() / "reference"; }
 inline std::filesystem::path sourceDir() { return KDES_SOURCE_DIR; }
+
+/// A file's bytes (empty when it cannot be read).
+inline std::vector<char> readFileBytes(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::vector<char>(std::istreambuf_iterator<char>(in), {});
+}
+/// Replaces a file's content with `b` (to corrupt or cut a file in a test).
+inline void writeFileBytes(const std::filesystem::path& p, const std::vector<char>& b) {
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  out.write(b.data(), static_cast<std::streamsize>(b.size()));
+}
 
 /// A fresh folder under the system temp dir, removed when the object goes away.
 class TempDir {

@@ -11,6 +11,22 @@
 namespace kdes::io {
 namespace fs = std::filesystem;
 
+std::string temporaryTemplate(const std::string& path) {
+  const fs::path target(path);
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  return (dir / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
+}
+
+void syncParentFolder(const std::string& path) {
+  const fs::path target(path);
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+}
+
 void writeFileAtomically(const std::string& path, const std::string& bytes) {
   writeFileAtomically(path, bytes.data(), bytes.size());
 }
@@ -20,9 +36,7 @@ void writeFileAtomically(const std::string& path, const char* data, std::size_t 
 }
 
 void writeFileAtomically(const std::string& path, const std::vector<std::pair<const char*, std::size_t>>& pieces) {
-  const fs::path target(path);
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  std::string tmpl = (dir / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
+  std::string tmpl = temporaryTemplate(path);
   const int fd = ::mkstemp(tmpl.data());
   if (fd < 0) throw std::runtime_error(path + ": cannot create a temporary file: " + std::strerror(errno));
   for (const auto& [data, size] : pieces) {
@@ -55,12 +69,7 @@ void writeFileAtomically(const std::string& path, const std::vector<std::pair<co
     ::unlink(tmpl.c_str());
     throw std::runtime_error(path + ": cannot rename the temporary file into place: " + why);
   }
-  // Best effort: make the rename durable (it is atomic already).
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
+  syncParentFolder(path);
 }
 
 }  // namespace kdes::io

@@ -35,6 +35,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "kdes/io/atomic_file.h"
 #include "model_archive_hdf5.h"
 
 namespace kdes::io {
@@ -308,8 +309,7 @@ void ModelArchiveWriter::open() {
   const std::uint64_t bound = raw + kMetadataBase + kMetadataPerObject * objects;
 
   // 1. The temporary, locked, and a first reservation before HDF5 is involved.
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  std::string tmpl = (dir / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
+  std::string tmpl = temporaryTemplate(path_);
   m.fd = ::mkostemp(tmpl.data(), O_CLOEXEC);
   if (m.fd < 0) m.fail(Kind::Io, std::string("cannot create a temporary file: ") + std::strerror(errno));
   m.tmp = tmpl;
@@ -490,13 +490,7 @@ void ModelArchiveWriter::commit() {
   m.tmp.clear();
   ::close(m.fd);
   m.fd = -1;
-  const fs::path target(path_);
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);  // best effort: a durable rename
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
+  syncParentFolder(path_);
   m.state = Impl::State::Committed;
 }
 
@@ -512,7 +506,8 @@ void ModelArchiveWriter::abort() noexcept {
 int ModelArchiveWriter::removeStaleTemporaries(const std::string& path) {
   const fs::path target(path);
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  const std::string prefix = "." + target.filename().string() + ".tmp.";
+  const std::string tmpl = fs::path(temporaryTemplate(path)).filename().string();
+  const std::string prefix = tmpl.substr(0, tmpl.size() - 6);  // ".<name>.tmp."
   std::error_code ec;
   int removed = 0;
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {

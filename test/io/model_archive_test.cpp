@@ -39,14 +39,6 @@ ModelArchive sampleArchive() {
   return a;
 }
 
-std::vector<char> readBytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::vector<char>(std::istreambuf_iterator<char>(in), {});
-}
-void writeBytes(const fs::path& p, const std::vector<char>& b) {
-  std::ofstream out(p, std::ios::binary | std::ios::trunc);
-  out.write(b.data(), static_cast<std::streamsize>(b.size()));
-}
 
 ModelFileError::Kind loadKind(const fs::path& p, std::string* msg = nullptr) {
   try {
@@ -166,7 +158,7 @@ TEST(ModelArchive, SameArchiveGivesTheSameBytes) {
   const ModelArchive a = sampleArchive();
   a.save((tmp.path() / "a.h5").string());
   a.save((tmp.path() / "b.h5").string());
-  const auto x = readBytes(tmp.path() / "a.h5"), y = readBytes(tmp.path() / "b.h5");
+  const auto x = kdes::test::readFileBytes(tmp.path() / "a.h5"), y = kdes::test::readFileBytes(tmp.path() / "b.h5");
   ASSERT_FALSE(x.empty());
   EXPECT_TRUE(x == y) << "two saves of one archive differ";
   // Nothing of the in-memory file stays open in HDF5.
@@ -182,7 +174,7 @@ TEST(ModelArchive, FullDiskIsAClearErrorAndKeepsTheOldFile) {
   ModelArchive old;
   old.putString("notes", "old");
   old.save(path);
-  const auto old_bytes = readBytes(path);
+  const auto old_bytes = kdes::test::readFileBytes(path);
   ModelArchive big;
   big.putMatrix("m", Eigen::MatrixXf::Constant(200, 200, 1.5f));  // 160 kB
   rlimit saved{};
@@ -205,7 +197,7 @@ TEST(ModelArchive, FullDiskIsAClearErrorAndKeepsTheOldFile) {
   ASSERT_TRUE(threw) << "the save under a 64 kB file size limit did not fail";
   EXPECT_NE(msg.find(path), std::string::npos) << msg;
   EXPECT_NE(msg.find("File too large"), std::string::npos) << msg;
-  EXPECT_TRUE(readBytes(path) == old_bytes) << "the old file was changed";
+  EXPECT_TRUE(kdes::test::readFileBytes(path) == old_bytes) << "the old file was changed";
   int files = 0;
   for (const auto& e : fs::directory_iterator(tmp.path())) {
     ++files;
@@ -222,7 +214,7 @@ TEST(ModelArchive, MissingFileAndNonHdf5FileFailClearly) {
   std::string msg;
   EXPECT_EQ(loadKind(tmp.path() / "absent.h5", &msg), ModelFileError::Kind::Io);
   EXPECT_NE(msg.find("absent.h5"), std::string::npos);
-  writeBytes(tmp.path() / "text.h5", {'h', 'e', 'l', 'l', 'o'});
+  kdes::test::writeFileBytes(tmp.path() / "text.h5", {'h', 'e', 'l', 'l', 'o'});
   EXPECT_EQ(loadKind(tmp.path() / "text.h5", &msg), ModelFileError::Kind::NotModelFile);
   EXPECT_NE(msg.find("text.h5"), std::string::npos);
 }
@@ -231,11 +223,11 @@ TEST(ModelArchive, TruncatedFileFails) {
   kdes::test::TempDir tmp("model_archive");
   const fs::path path = tmp.path() / "m.h5";
   sampleArchive().save(path.string());
-  const auto bytes = readBytes(path);
+  const auto bytes = kdes::test::readFileBytes(path);
   for (double frac : {0.9, 0.5, 0.1}) {
     std::vector<char> cut(bytes.begin(), bytes.begin() + static_cast<long>(frac * bytes.size()));
     const fs::path p = tmp.path() / "cut.h5";
-    writeBytes(p, cut);
+    kdes::test::writeFileBytes(p, cut);
     std::string msg;
     const auto kind = loadKind(p, &msg);
     EXPECT_EQ(kind, ModelFileError::Kind::NotModelFile) << msg;
@@ -251,7 +243,7 @@ TEST(ModelArchive, FlippedPayloadBytesFailTheChecksum) {
   Eigen::MatrixXd m = Eigen::MatrixXd::Constant(8, 8, 1.0 / 3.0);
   a.putMatrix("svm/weights", m);
   a.save(path.string());
-  auto bytes = readBytes(path);
+  auto bytes = kdes::test::readFileBytes(path);
   // Find the payload: 64 copies of the double 1/3.
   const double third = 1.0 / 3.0;
   std::string pattern(reinterpret_cast<const char*>(&third), sizeof third);
@@ -260,7 +252,7 @@ TEST(ModelArchive, FlippedPayloadBytesFailTheChecksum) {
   ASSERT_NE(pos, std::string::npos);
   bytes[pos + 20] ^= 0x10;  // one bit of one weight
   const fs::path p = tmp.path() / "flipped.h5";
-  writeBytes(p, bytes);
+  kdes::test::writeFileBytes(p, bytes);
   std::string msg;
   EXPECT_EQ(loadKind(p, &msg), ModelFileError::Kind::ChecksumMismatch) << msg;
   EXPECT_NE(msg.find("svm/weights"), std::string::npos) << msg;
@@ -274,13 +266,13 @@ TEST(ModelArchive, FlippedBytesAnywhereNeverLoadSilently) {
   const fs::path path = tmp.path() / "m.h5";
   const ModelArchive a = sampleArchive();
   a.save(path.string());
-  const auto bytes = readBytes(path);
+  const auto bytes = kdes::test::readFileBytes(path);
   const fs::path p = tmp.path() / "f.h5";
   int failures = 0, positions = 0;
   for (std::size_t pos = 0; pos < bytes.size(); pos += 37) {
     auto b = bytes;
     b[pos] = static_cast<char>(b[pos] ^ 0xA5);
-    writeBytes(p, b);
+    kdes::test::writeFileBytes(p, b);
     ++positions;
     try {
       const ModelArchive r = ModelArchive::load(p.string());

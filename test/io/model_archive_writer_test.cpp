@@ -32,14 +32,6 @@ using EK = ModelArchive::EntryKind;
 
 namespace {
 
-std::vector<char> readBytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::vector<char>(std::istreambuf_iterator<char>(in), {});
-}
-void writeBytes(const fs::path& p, const std::vector<char>& b) {
-  std::ofstream out(p, std::ios::binary | std::ios::trunc);
-  out.write(b.data(), static_cast<std::streamsize>(b.size()));
-}
 
 /// Files of `dir` whose names start with '.' (the writers' temporaries).
 std::vector<std::string> hiddenFiles(const fs::path& dir) {
@@ -143,10 +135,10 @@ TEST(ModelArchiveWriter, EveryEntryKindRoundTripsAndEqualsTheInMemorySave) {
   EXPECT_EQ(a.getMatrix<Eigen::MatrixXd>("features/y")(5, 2), c.y[17]);
   EXPECT_EQ(a.getMatrix<Eigen::MatrixXf>("features/narrow").rows(), 4);
   // Same layout as the in-memory save: the very same bytes.
-  EXPECT_TRUE(readBytes(streamed) == readBytes(saved))
+  EXPECT_TRUE(kdes::test::readFileBytes(streamed) == kdes::test::readFileBytes(saved))
       << "streamed " << fs::file_size(streamed) << " bytes, saved " << fs::file_size(saved) << " bytes";
   // The superblock of the closed file: version 2, status flags cleared.
-  const std::vector<char> b = readBytes(streamed);
+  const std::vector<char> b = kdes::test::readFileBytes(streamed);
   ASSERT_GE(b.size(), 48u);
   EXPECT_EQ(b[8], 2);
   EXPECT_EQ(b[11], 0) << "file still marked open for writing";
@@ -185,7 +177,7 @@ TEST(ModelArchiveWriter, RowsInAnyOrderAndRewrittenRowsGiveTheSameFile) {
   const fs::path q = tmp.path() / "saved.h5";
   want.save(q.string());
   expectSameArchive(ModelArchive::load(p.string()), want);
-  EXPECT_TRUE(readBytes(p) == readBytes(q));
+  EXPECT_TRUE(kdes::test::readFileBytes(p) == kdes::test::readFileBytes(q));
 }
 
 TEST(ModelArchiveWriter, AFlippedPayloadByteIsAChecksumErrorNamingTheEntry) {
@@ -193,7 +185,7 @@ TEST(ModelArchiveWriter, AFlippedPayloadByteIsAChecksumErrorNamingTheEntry) {
   const Content c;
   const fs::path p = tmp.path() / "m.h5";
   c.write(p);
-  std::vector<char> b = readBytes(p);
+  std::vector<char> b = kdes::test::readFileBytes(p);
   // The value of features/x at (20, 3) occurs once in the file: flip one bit of it.
   const float needle = c.x[20 * 5 + 3];
   const char* nb = reinterpret_cast<const char*>(&needle);
@@ -201,7 +193,7 @@ TEST(ModelArchiveWriter, AFlippedPayloadByteIsAChecksumErrorNamingTheEntry) {
   ASSERT_NE(at, b.end());
   ASSERT_EQ(std::search(at + 1, b.end(), nb, nb + 4), b.end());
   at[1] ^= 0x10;
-  writeBytes(p, b);
+  kdes::test::writeFileBytes(p, b);
   try {
     ModelArchive::load(p.string());
     FAIL() << "a flipped payload bit was not detected";
@@ -216,7 +208,7 @@ TEST(ModelArchiveWriter, UnwrittenRowsOrAnAbandonedWriterKeepThePreviousFile) {
   kdes::test::TempDir tmp("archive_writer");
   const fs::path p = tmp.path() / "features.h5";
   smallEntries().save(p.string());
-  const std::vector<char> before = readBytes(p);
+  const std::vector<char> before = kdes::test::readFileBytes(p);
   const Content c;
   {  // A row never written: commit refuses, naming the entry and the row.
     ModelArchiveWriter w(p.string());
@@ -236,7 +228,7 @@ TEST(ModelArchiveWriter, UnwrittenRowsOrAnAbandonedWriterKeepThePreviousFile) {
     }
     EXPECT_FALSE(hiddenFiles(tmp.path()).empty());  // both writers' temporaries, until they go
   }  // both abandoned without commit
-  EXPECT_TRUE(readBytes(p) == before);
+  EXPECT_TRUE(kdes::test::readFileBytes(p) == before);
   EXPECT_FALSE(fs::exists(tmp.path() / "other.h5"));
   EXPECT_TRUE(hiddenFiles(tmp.path()).empty());
 }
@@ -271,7 +263,7 @@ TEST(ModelArchiveWriter, FileSizeLimitIsAClearErrorAndKeepsThePreviousFile) {
   kdes::test::TempDir tmp("archive_writer");
   const fs::path p = tmp.path() / "features.h5";
   smallEntries().save(p.string());
-  const std::vector<char> before = readBytes(p);
+  const std::vector<char> before = kdes::test::readFileBytes(p);
   const std::vector<float> big = values<float>(1000, 100, 0.f);
   int fds[2];
   ASSERT_EQ(::pipe(fds), 0);
@@ -311,7 +303,7 @@ TEST(ModelArchiveWriter, FileSizeLimitIsAClearErrorAndKeepsThePreviousFile) {
   EXPECT_EQ(WEXITSTATUS(status), 0) << msg;
   EXPECT_NE(msg.find(p.string()), std::string::npos) << msg;
   EXPECT_NE(msg.find("File too large"), std::string::npos) << msg;
-  EXPECT_TRUE(readBytes(p) == before);
+  EXPECT_TRUE(kdes::test::readFileBytes(p) == before);
   EXPECT_TRUE(hiddenFiles(tmp.path()).empty());
   // Without the limit the same archive is written.
   ModelArchiveWriter w(p.string());
@@ -334,7 +326,7 @@ TEST(ModelArchiveWriter, FullTmpfsIsAClearErrorAndKeepsThePreviousFile) {
   } unmount{mnt};
   const fs::path p = mnt / "features.h5";
   smallEntries().save(p.string());
-  const std::vector<char> before = readBytes(p);
+  const std::vector<char> before = kdes::test::readFileBytes(p);
   const std::vector<float> big = values<float>(1000, 100, 0.f);  // 400 kB > 256 kB
   try {
     ModelArchiveWriter w(p.string());
@@ -348,7 +340,7 @@ TEST(ModelArchiveWriter, FullTmpfsIsAClearErrorAndKeepsThePreviousFile) {
     EXPECT_NE(std::string(e.what()).find(p.string()), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("No space left on device"), std::string::npos) << e.what();
   }
-  EXPECT_TRUE(readBytes(p) == before);
+  EXPECT_TRUE(kdes::test::readFileBytes(p) == before);
   EXPECT_TRUE(hiddenFiles(mnt).empty());
   // The space is free again: a store that fits is written.
   ModelArchiveWriter w(p.string());
@@ -362,8 +354,8 @@ TEST(ModelArchiveWriter, FullTmpfsIsAClearErrorAndKeepsThePreviousFile) {
 TEST(ModelArchiveWriter, StaleTemporariesAreRemovedALiveWritersIsKept) {
   kdes::test::TempDir tmp("archive_writer");
   const fs::path p = tmp.path() / "features.h5";
-  writeBytes(tmp.path() / ".features.h5.tmp.AbC123", std::vector<char>(1000, 'x'));  // a killed writer's
-  writeBytes(tmp.path() / ".other.h5.tmp.AbC123", std::vector<char>(10, 'x'));      // another file's
+  kdes::test::writeFileBytes(tmp.path() / ".features.h5.tmp.AbC123", std::vector<char>(1000, 'x'));  // a killed writer's
+  kdes::test::writeFileBytes(tmp.path() / ".other.h5.tmp.AbC123", std::vector<char>(10, 'x'));      // another file's
   const Content c;
   ModelArchiveWriter w(p.string());
   c.declare(w);

@@ -19,4 +19,12 @@ void writeFileAtomically(const std::string& path, const char* data, std::size_t 
 /// The same for the concatenation of `pieces` (pointer, size), written in order.
 void writeFileAtomically(const std::string& path, const std::vector<std::pair<const char*, std::size_t>>& pieces);
 
+/// The mkstemp template of `path`'s temporary: "<folder>/.<name>.tmp.XXXXXX". Every atomic
+/// writer of kdes (this one, io::ModelArchiveWriter) names its temporary so, which is how
+/// a killed writer's leftovers are recognised.
+std::string temporaryTemplate(const std::string& path);
+/// fsync of the folder that holds `path`, so a rename into it is durable (best effort: an
+/// error is ignored, the rename is atomic already).
+void syncParentFolder(const std::string& path);
+
 }  // namespace kdes::io
