@@ -111,7 +111,6 @@ struct Frame {
   bool is_map = false;
   bool have_key = false;  // mapping: the next scalar is a value, not a key
   std::string key;
-  std::size_t key_line = 0;
 };
 
 }  // namespace
@@ -123,14 +122,12 @@ nlohmann::json parseYaml(const std::string& text, const std::string& source) {
     throw std::runtime_error(source + ": not valid YAML: " + what + " (line " + std::to_string(line + 1) + ")");
   };
   std::vector<Frame> stack;
-  nlohmann::json document;
-  bool have_document = false;
+  nlohmann::json document;  // null until a value is added: an empty stream is null
   int documents = 0;
   // Adds a finished value to the innermost open collection (or makes it the document).
   auto add = [&](nlohmann::json v, std::size_t line) {
     if (stack.empty()) {
       document = std::move(v);
-      have_document = true;
       return;
     }
     Frame& f = stack.back();
@@ -170,7 +167,7 @@ nlohmann::json parseYaml(const std::string& text, const std::string& source) {
         if (++documents > 1) fail(line, "more than one document");
         break;
       case YAML_STREAM_END_EVENT:
-        return have_document ? document : nlohmann::json(nullptr);
+        return document;
       case YAML_ALIAS_EVENT:
         fail(line, "aliases (*name) are not supported");
         break;
@@ -183,7 +180,6 @@ nlohmann::json parseYaml(const std::string& text, const std::string& source) {
           Frame& f = stack.back();
           if (f.value.contains(s)) fail(line, "key '" + s + "' appears twice in one mapping");
           f.key = s;
-          f.key_line = line;
           f.have_key = true;
           break;
         }
