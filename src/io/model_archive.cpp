@@ -38,43 +38,6 @@ bool validComponent(const std::string& c) {
   }
   return true;
 }
-std::string stripPadding(std::vector<char> buf) {
-  std::size_t n = buf.size();
-  while (n > 0 && buf[n - 1] == '\0') --n;
-  return std::string(buf.data(), n);
-}
-bool readStringAttr(const H5::H5Object& obj, const char* name, std::string& out) {
-  if (!obj.attrExists(name)) return false;
-  H5::Attribute a = obj.openAttribute(name);
-  if (a.getTypeClass() != H5T_STRING || a.getSpace().getSimpleExtentNpoints() != 1) return false;
-  H5::StrType t = a.getStrType();
-  if (t.isVariableStr()) return false;
-  std::vector<char> buf(t.getSize(), '\0');
-  a.read(t, buf.data());
-  out = stripPadding(std::move(buf));
-  return true;
-}
-bool readU64Attr(const H5::H5Object& obj, const char* name, std::uint64_t& out) {
-  if (!obj.attrExists(name)) return false;
-  H5::Attribute a = obj.openAttribute(name);
-  if (a.getTypeClass() != H5T_INTEGER) return false;
-  a.read(H5::PredType::NATIVE_UINT64, &out);
-  return true;
-}
-bool readIntAttr(const H5::H5Object& obj, const char* name, long long& out) {
-  if (!obj.attrExists(name)) return false;
-  H5::Attribute a = obj.openAttribute(name);
-  if (a.getTypeClass() != H5T_INTEGER) return false;
-  a.read(H5::PredType::NATIVE_LLONG, &out);
-  return true;
-}
-
-std::uint64_t elementCount(const std::vector<std::uint64_t>& shape) {
-  std::uint64_t n = 1;
-  for (auto d : shape) n *= d;
-  return n;
-}
-
 std::uint32_t rotl32(std::uint32_t x, int k) { return (x << k) | (x >> (32 - k)); }
 }  // namespace
 
@@ -114,6 +77,12 @@ std::string hdf5Detail(const H5::Exception& e) {
   std::string msg = e.getDetailMsg();
   if (!stack.empty()) msg += " (" + stack + ")";
   return msg;
+}
+
+std::uint64_t elementCount(const std::vector<std::uint64_t>& shape) {
+  std::uint64_t n = 1;
+  for (auto d : shape) n *= d;
+  return n;
 }
 
 std::vector<std::string> splitName(const std::string& name) {
@@ -243,6 +212,30 @@ std::uint64_t rootChecksumOf(const std::vector<std::pair<std::string, std::uint6
     hashU64(sum, h);
   }
   return h;
+}
+
+void checkKind(const std::string& source, const std::string& name, ModelArchive::EntryKind actual,
+               ModelArchive::EntryKind wanted) {
+  using EK = ModelArchive::EntryKind;
+  const bool text_ok = wanted == EK::String && actual == EK::Json;
+  if (actual != wanted && !text_ok)
+    throw ModelFileError(ModelFileError::Kind::WrongType, source,
+                         "entry '" + name + "' is a " + ModelArchive::kindName(actual) +
+                             ", expected a " + ModelArchive::kindName(wanted));
+}
+
+void checkShape(const std::string& source, const std::string& name,
+                const std::vector<std::uint64_t>& shape, long rows, long cols) {
+  const bool bad = (rows >= 0 && shape[0] != static_cast<std::uint64_t>(rows)) ||
+                   (cols >= 0 && shape.size() > 1 && shape[1] != static_cast<std::uint64_t>(cols));
+  if (!bad) return;
+  std::ostringstream os;
+  os << "entry '" << name << "' has shape " << shape[0];
+  if (shape.size() > 1) os << " x " << shape[1];
+  os << ", expected ";
+  os << (rows >= 0 ? std::to_string(rows) : std::string("any"));
+  if (shape.size() > 1) os << " x " << (cols >= 0 ? std::to_string(cols) : std::string("any"));
+  throw ModelFileError(ModelFileError::Kind::WrongShape, source, os.str());
 }
 
 // ---- In-memory file images ----
@@ -461,39 +454,20 @@ bool ModelArchive::containsGroup(const std::string& group) const {
 const ModelArchive::Entry& ModelArchive::entry(const std::string& name, EntryKind kind) const {
   auto it = entries_.find(name);
   if (it == entries_.end()) fail(Kind::MissingEntry, "missing entry '" + name + "'");
-  const bool text_ok = kind == EntryKind::String && it->second.kind == EntryKind::Json;
-  if (it->second.kind != kind && !text_ok)
-    fail(Kind::WrongType, "entry '" + name + "' is a " + kindName(it->second.kind) +
-                              ", expected a " + kindName(kind));
+  checkKind(source_, name, it->second.kind, kind);
   return it->second;
 }
-
-namespace {
-void checkShape(const ModelArchive& a, const std::string& name,
-                const std::vector<std::uint64_t>& shape, long rows, long cols) {
-  const bool bad = (rows >= 0 && shape[0] != static_cast<std::uint64_t>(rows)) ||
-                   (cols >= 0 && shape.size() > 1 && shape[1] != static_cast<std::uint64_t>(cols));
-  if (!bad) return;
-  std::ostringstream os;
-  os << "entry '" << name << "' has shape " << shape[0];
-  if (shape.size() > 1) os << " x " << shape[1];
-  os << ", expected ";
-  os << (rows >= 0 ? std::to_string(rows) : std::string("any"));
-  if (shape.size() > 1) os << " x " << (cols >= 0 ? std::to_string(cols) : std::string("any"));
-  throw ModelFileError(ModelFileError::Kind::WrongShape, a.source(), os.str());
-}
-}  // namespace
 
 const ModelArchive::Entry& ModelArchive::matrixEntry(const std::string& name, EntryKind kind,
                                                      long rows, long cols) const {
   const Entry& e = entry(name, kind);
-  checkShape(*this, name, e.shape, rows, cols);
+  checkShape(source_, name, e.shape, rows, cols);
   return e;
 }
 
 std::vector<int> ModelArchive::getInts(const std::string& name, long size) const {
   const Entry& e = entry(name, EntryKind::VectorI32);
-  checkShape(*this, name, e.shape, size, -1);
+  checkShape(source_, name, e.shape, size, -1);
   return std::vector<int>(e.i32.begin(), e.i32.end());
 }
 
@@ -612,133 +586,25 @@ void ModelArchive::save(const std::string& path) const {
 // ------------------------------------------------------------------------------------
 // Loading
 
-struct ModelArchiveLoader {
-  const std::string& path;
-  ModelArchive& out;
-
-  [[noreturn]] void fail(ModelFileError::Kind k, const std::string& problem) const {
-    throw ModelFileError(k, path, problem);
-  }
-
-  void readDataset(const H5::DataSet& ds, const std::string& name) {
-    using EK = ModelArchive::EntryKind;
-    std::string kind;
-    if (!readStringAttr(ds, "kind", kind))
-      fail(Kind::WrongFormat, "dataset '" + name + "' has no 'kind' attribute");
-    std::uint64_t sum = 0;
-    if (!readU64Attr(ds, "fnv1a64", sum))
-      fail(Kind::WrongFormat, "dataset '" + name + "' has no 'fnv1a64' attribute");
-    ModelArchive::Entry e;
-    H5::DataSpace space = ds.getSpace();
-    const int rank = space.getSimpleExtentNdims();
-    std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
-    if (rank > 0) space.getSimpleExtentDims(dims.data());
-    e.shape.assign(dims.begin(), dims.end());
-    const H5T_class_t tclass = ds.getTypeClass();
-    const std::size_t tsize = ds.getDataType().getSize();
-    auto expect = [&](int want_rank, H5T_class_t want_class, std::size_t want_size) {
-      if (rank != want_rank || tclass != want_class || (want_size && tsize != want_size))
-        fail(Kind::WrongFormat,
-             "dataset '" + name + "' of kind '" + kind + "' has the wrong type or rank");
-    };
-    const std::uint64_t n = elementCount(e.shape);
-    if (kind == "matrix_f32") {
-      expect(2, H5T_FLOAT, 4);
-      e.kind = EK::MatrixF32;
-      e.f32.resize(n);
-      if (n) ds.read(e.f32.data(), H5::PredType::NATIVE_FLOAT);
-    } else if (kind == "matrix_f64") {
-      expect(2, H5T_FLOAT, 8);
-      e.kind = EK::MatrixF64;
-      e.f64.resize(n);
-      if (n) ds.read(e.f64.data(), H5::PredType::NATIVE_DOUBLE);
-    } else if (kind == "vector_i32") {
-      expect(1, H5T_INTEGER, 4);
-      e.kind = EK::VectorI32;
-      e.i32.resize(n);
-      if (n) ds.read(e.i32.data(), H5::PredType::NATIVE_INT32);
-    } else if (kind == "string" || kind == "json") {
-      expect(0, H5T_STRING, 0);
-      e.kind = kind == "string" ? EK::String : EK::Json;
-      H5::StrType t = ds.getStrType();
-      if (t.isVariableStr())
-        fail(Kind::WrongFormat, "dataset '" + name + "' is a variable-length string");
-      std::vector<char> buf(t.getSize(), '\0');
-      ds.read(buf.data(), t);
-      e.text = stripPadding(std::move(buf));
-    } else {
-      fail(Kind::WrongFormat, "dataset '" + name + "' has unknown kind '" + kind + "'");
-    }
-    if (ModelArchive::entryChecksum(name, e) != sum)
-      fail(Kind::ChecksumMismatch, "checksum mismatch in entry '" + name + "' (corrupted file)");
-    out.entries_[name] = std::move(e);
-  }
-
-  void readGroup(const H5::Group& g, const std::string& prefix) {
-    const hsize_t n = g.getNumObjs();
-    for (hsize_t i = 0; i < n; ++i) {
-      const std::string child = g.getObjnameByIdx(i);
-      const std::string name = prefix.empty() ? child : prefix + "/" + child;
-      const H5G_obj_t type = g.getObjTypeByIdx(i);
-      if (type == H5G_GROUP) {
-        readGroup(g.openGroup(child), name);
-      } else if (type == H5G_DATASET) {
-        readDataset(g.openDataSet(child), name);
-      } else {
-        fail(Kind::WrongFormat, "object '" + name + "' is neither a group nor a dataset");
-      }
-    }
-  }
-};
-
 ModelArchive ModelArchive::load(const std::string& path) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw ModelFileError(Kind::Io, path, "model file does not exist");
-  if (!fs::is_regular_file(path, ec)) throw ModelFileError(Kind::Io, path, "not a regular file");
   ModelArchive archive;
   archive.source_ = path;
   std::lock_guard<std::mutex> lock(hdf5Mutex());
   silenceHdf5();
-  const htri_t is_h5 = H5Fis_hdf5(path.c_str());
-  H5Eclear2(H5E_DEFAULT);
-  if (is_h5 <= 0)
-    throw ModelFileError(Kind::NotModelFile, path,
-                         "not an HDF5 file (no HDF5 signature; corrupted or not a model file)");
   try {
-    H5::H5File file(path, H5F_ACC_RDONLY);
-    H5::Group root = file.openGroup("/");
-    std::string format;
-    if (!readStringAttr(root, "format", format) || format != kFormatName)
-      throw ModelFileError(Kind::WrongFormat, path,
-                           "not a kdes model file (root attribute 'format' is '" + format +
-                               "', expected '" + kFormatName + "')");
-    long long version = 0;
-    if (!readIntAttr(root, "format_version", version))
-      throw ModelFileError(Kind::WrongFormat, path, "root attribute 'format_version' is missing");
-    if (version != kFormatVersion)
-      throw ModelFileError(Kind::WrongVersion, path,
-                           "model file format version " + std::to_string(version) +
-                               " is not supported (this build reads version " +
-                               std::to_string(kFormatVersion) + ")");
-    std::uint64_t stored_root = 0, stored_count = 0;
-    if (!readU64Attr(root, "checksum", stored_root) ||
-        !readU64Attr(root, "entry_count", stored_count))
-      throw ModelFileError(Kind::WrongFormat, path,
-                           "root attributes 'checksum'/'entry_count' are missing");
-    ModelArchiveLoader loader{path, archive};
-    loader.readGroup(root, "");
-    if (archive.entries_.size() != stored_count)
-      throw ModelFileError(Kind::ChecksumMismatch, path,
-                           "file holds " + std::to_string(archive.entries_.size()) +
-                               " entries, its header says " + std::to_string(stored_count) +
-                               " (entries missing or added)");
-    if (archive.rootChecksum() != stored_root)
-      throw ModelFileError(Kind::ChecksumMismatch, path,
-                           "root checksum mismatch (entries renamed, missing or altered)");
+    const OpenedArchive opened = openArchive(path);
+    // Each entry is read and checked as it is met, so a bad entry is named before the
+    // root checksum (over the verified entry checksums) is compared.
+    std::vector<std::pair<std::string, std::uint64_t>> sums;
+    visitDatasets(opened.file.openGroup("/"), "", path,
+                  [&](const H5::DataSet& ds, const std::string& name, const ArchiveReader::EntryInfo& info) {
+                    archive.entries_[name] = readEntry(ds, name, info, path);
+                    sums.emplace_back(name, info.checksum);
+                  });
+    std::sort(sums.begin(), sums.end());
+    checkRoot(path, sums, opened);
   } catch (const H5::Exception& e) {
-    throw ModelFileError(
-        Kind::NotModelFile, path,
-        "cannot read as an HDF5 model file (truncated or corrupted?): " + hdf5Detail(e));
+    throwUnreadable(path, e);
   }
   return archive;
 }

@@ -1,17 +1,21 @@
 #pragma once
 // Internal to the io layer: the HDF5 pieces shared by ModelArchive (whole archives built in
-// memory, model_archive.cpp) and ModelArchiveWriter (streamed archives written to disk,
-// model_archive_writer.cpp), so that both write exactly the layout of docs/model_file.md
-// and hash with one definition of the checksums. Not installed; not a public API.
+// memory, model_archive.cpp), ModelArchiveWriter (streamed archives written to disk,
+// model_archive_writer.cpp) and ArchiveReader (archives read entry by entry,
+// archive_reader.cpp), so that all write and read exactly the layout of
+// docs/model_file.md and hash with one definition of the checksums. Not installed; not a
+// public API.
 #include <H5Cpp.h>
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "kdes/io/archive_reader.h"
 #include "kdes/io/model_archive.h"
 
 namespace kdes::io::detail {
@@ -23,6 +27,8 @@ void silenceHdf5();
 /// HDF5's error stack after `e`, innermost message last, as one line (the stack is cleared).
 std::string hdf5Detail(const H5::Exception& e);
 
+/// Number of values of an entry of this shape (1 for a string's {}).
+std::uint64_t elementCount(const std::vector<std::uint64_t>& shape);
 /// '/'-separated components of an entry name.
 std::vector<std::string> splitName(const std::string& name);
 
@@ -64,6 +70,45 @@ std::uint64_t entryChecksumPrefix(const std::string& name, ModelArchive::EntryKi
                                   const std::vector<std::uint64_t>& shape);
 /// The root checksum over (name, entry checksum) pairs in byte-wise sorted name order.
 std::uint64_t rootChecksumOf(const std::vector<std::pair<std::string, std::uint64_t>>& sorted);
+
+// ---- Reading (archive_reader.cpp), shared by ModelArchive::load and ArchiveReader ----
+// The caller holds hdf5Mutex() and turns an H5::Exception into throwUnreadable().
+
+/// An archive file opened for reading, its root attributes checked.
+struct OpenedArchive {
+  H5::H5File file;
+  std::uint64_t root_checksum = 0;
+  std::uint64_t entry_count = 0;
+};
+/// The file exists and is a regular file (Io), has the HDF5 signature (NotModelFile),
+/// opens, and its root says format kdes-model (WrongFormat), version kFormatVersion
+/// (WrongVersion) and has 'checksum' and 'entry_count' (WrongFormat).
+OpenedArchive openArchive(const std::string& path);
+using DatasetVisitor = std::function<void(const H5::DataSet& ds, const std::string& name,
+                                          const ArchiveReader::EntryInfo& info)>;
+/// Every dataset below `group` (entry names `prefix` + ...), in HDF5's order: its kind and
+/// fnv1a64 attributes, type and rank are checked (WrongFormat), then `visit` is called.
+void visitDatasets(const H5::Group& group, const std::string& prefix, const std::string& path,
+                   const DatasetVisitor& visit);
+/// Reads the payload of the dataset described by `info` and checks it against
+/// info.checksum (ChecksumMismatch naming the entry).
+ModelArchive::Entry readEntry(const H5::DataSet& ds, const std::string& name,
+                              const ArchiveReader::EntryInfo& info, const std::string& path);
+/// entry_count against the number of entries, then the root checksum of the (name, entry
+/// checksum) pairs in byte-wise sorted name order (ChecksumMismatch).
+void checkRoot(const std::string& path,
+               const std::vector<std::pair<std::string, std::uint64_t>>& sorted_sums,
+               const OpenedArchive& file);
+/// ModelFileError(NotModelFile) for an HDF5 failure while reading (truncation, corruption).
+[[noreturn]] void throwUnreadable(const std::string& path, const H5::Exception& e);
+
+/// The getters' checks, shared by ModelArchive and ArchiveReader (same messages): an entry
+/// of kind `actual` read as `wanted` (a json entry reads as a string) is WrongType; a
+/// shape other than rows x cols (< 0: any) is WrongShape.
+void checkKind(const std::string& source, const std::string& name, ModelArchive::EntryKind actual,
+               ModelArchive::EntryKind wanted);
+void checkShape(const std::string& source, const std::string& name,
+                const std::vector<std::uint64_t>& shape, long rows, long cols);
 
 /// Bob Jenkins' lookup3 (hashlittle, initial value 0): HDF5's metadata checksum.
 std::uint32_t lookup3(const unsigned char* k, std::size_t length);

@@ -109,7 +109,8 @@ class ModelArchive {
   // ---- files ----
   /// Atomic save (temp file in the same folder + fsync + rename). Throws ModelFileError(Io).
   void save(const std::string& path) const;
-  /// Loads and validates format, version, structure and checksums.
+  /// Loads and validates format, version, structure and checksums. Reads every entry: for
+  /// a few entries of a large file, use io::ArchiveReader (archive_reader.h).
   static ModelArchive load(const std::string& path);
 
   /// Where this archive was loaded from ("<in-memory archive>" otherwise); used in errors.
@@ -135,7 +136,7 @@ class ModelArchive {
   const Entry& matrixEntry(const std::string& name, EntryKind kind, long rows, long cols) const;
 
  private:
-  friend struct ModelArchiveLoader;
+  friend class ArchiveReader;  // builds archives of the entries it reads
   const Entry& entry(const std::string& name, EntryKind kind) const;
   void put(const std::string& name, Entry e);
   [[noreturn]] void fail(ModelFileError::Kind kind, const std::string& problem) const;
