@@ -2,8 +2,10 @@
 // protocols, write reports, and save a trained recogniser.
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 
 #include "app_common.h"
@@ -60,13 +62,15 @@ int main(int argc, char** argv) {
 
   const fs::path base = fs::is_directory(dir) ? fs::path(dir) : fs::path(dir).parent_path();
   const fs::path store_path = fs::is_directory(dir) ? base / "features.h5" : fs::path(dir);
-  pipeline::FeatureStore store;
+  // The store is opened (archive, frames, failures, config checked) before the flags are
+  // checked against it; only the chosen descriptors' matrices are then read.
+  std::optional<pipeline::FeatureStoreReader> reader;
   try {
     if (!fs::exists(store_path)) {
       err(store_path.string() + ": no feature store (run kdes_extract first; an unfinished sharded run has none yet)");
       return app::kInputError;
     }
-    store = pipeline::FeatureStore::load(store_path.string());
+    reader.emplace(store_path.string());
   } catch (const std::exception& e) {
     err(e.what());
     return app::kInputError;
@@ -79,18 +83,27 @@ int main(int argc, char** argv) {
     err(e.what());
     return app::kUsage;
   }
+  const std::vector<std::string>& stored = reader->descriptors();
   for (const auto& d : chosen)
-    if (!store.features.count(d)) {
-      err(store_path.string() + " has no " + d + " features (extracted: " + store.config.value("descriptors", "?") + ")");
+    if (std::find(stored.begin(), stored.end(), d) == stored.end()) {
+      err(store_path.string() + " has no " + d + " features (extracted: " +
+          reader->metadata().config.value("descriptors", "?") + ")");
       return app::kInputError;
     }
-  if (chosen.empty())
-    for (const auto& [name, m] : store.features) chosen.push_back(name);
+  if (chosen.empty()) chosen = stored;
   {  // canonical order (depth descriptors first), as in the papers' tables
     std::string all;
     for (const auto& d : chosen) all += (all.empty() ? "" : ",") + d;
     chosen.clear();
     for (auto t : pipeline::parseDescriptorList(all)) chosen.push_back(pipeline::descriptorName(t));
+  }
+  pipeline::FeatureStore store;
+  try {
+    store = reader->load(chosen);  // every run below (protocols, greedy, --combine, the model) uses only these
+    reader.reset();                // closes the file
+  } catch (const std::exception& e) {
+    err(e.what());
+    return app::kInputError;
   }
 
   pipeline::ClassifierParams cp;
@@ -180,7 +193,8 @@ int main(int argc, char** argv) {
       const auto kind = eval::parseLabelKind(lab);
       std::vector<std::string> y;
       for (const auto& f : store.frames) y.push_back(eval::labelOf(f, kind));
-      pipeline::FeatureSet X(store.features.begin(), store.features.end());
+      // The store's matrices are the training set (moved, not copied: store.features is not used below).
+      pipeline::FeatureSet X = std::move(store.features);
       // One classifier: the single descriptor, or the combination of all chosen ones.
       std::vector<std::string> used = chosen;
       if (chosen.size() > 1 && !combine)

@@ -1,6 +1,8 @@
 #include "kdes/pipeline/feature_store.h"
 
 #include <algorithm>
+#include <cstdint>
+#include <limits>
 #include <numeric>
 #include <set>
 #include <sstream>
@@ -153,29 +155,64 @@ void FeatureStore::saveAndRelease(const std::string& path) {
   a.save(path);
 }
 
-FeatureStore FeatureStore::load(const std::string& path) {
-  const io::ModelArchive a = io::ModelArchive::load(path);
+FeatureStore FeatureStore::load(const std::string& path, const std::vector<std::string>& descriptors) {
+  return FeatureStoreReader(path).load(descriptors);
+}
+
+namespace {
+const std::string kFeaturesPrefix = "features/";
+}  // namespace
+
+FeatureStoreReader::FeatureStoreReader(const std::string& path) : archive_(path) {
+  // Every entry but the feature matrices (small: ids, failures, config) is read whole.
+  std::vector<std::string> small;
+  for (const auto& name : archive_.names())
+    if (name.compare(0, kFeaturesPrefix.size(), kFeaturesPrefix) != 0) small.push_back(name);
+  const io::ModelArchive a = archive_.read(small);
   if (!a.contains("store/kind") || a.getString("store/kind") != "kdes-features")
     throw io::ModelFileError(io::ModelFileError::Kind::WrongFormat, path,
                              "a kdes archive but not a feature store (store/kind is not kdes-features)");
-  FeatureStore s;
+  FeatureStore& s = metadata_;
   const auto cats = a.getStrings("frames/category");
   const long n = static_cast<long>(cats.size());
   const auto inst = a.getInts("frames/instance", n), video = a.getInts("frames/video", n),
              frame = a.getInts("frames/frame", n);
   for (long i = 0; i < n; ++i) s.frames.push_back({cats[i], inst[i], video[i], frame[i]});
-  for (const auto& name : a.names("features/")) {
-    // n x dim row-major in the file = dim x n column-major in memory: one copy, no
-    // transposed temporary (the store plus the archive, not three copies, while loading).
-    const auto& e = a.matrixEntry(name, io::ModelArchive::EntryKind::MatrixF32, n, -1);
-    const auto dim = static_cast<Eigen::Index>(e.shape[1]);
-    s.features[name.substr(9)] = Eigen::Map<const Eigen::MatrixXf>(e.f32.data(), dim, n);
+  for (const auto& name : archive_.names(kFeaturesPrefix)) {
+    archive_.matrixInfo(name, io::ModelArchive::EntryKind::MatrixF32, n, -1);  // n x dim
+    descriptors_.push_back(name.substr(kFeaturesPrefix.size()));
   }
   s.failed_frames = a.getStrings("failures/frames");
   s.failure_reasons = a.getStrings("failures/reasons");
   if (s.failed_frames.size() != s.failure_reasons.size())
     throw io::ModelFileError(io::ModelFileError::Kind::BadContent, path, "failures/frames and failures/reasons differ in length");
   s.config = a.getJson("config");
+}
+
+FeatureStore FeatureStoreReader::load(const std::vector<std::string>& descriptors) const {
+  for (const auto& d : descriptors)
+    if (std::find(descriptors_.begin(), descriptors_.end(), d) == descriptors_.end()) {
+      std::string have;
+      for (const auto& h : descriptors_) have += (have.empty() ? "" : ", ") + h;
+      throw std::invalid_argument(path() + ": the feature store has no descriptor \"" + d + "\" (it has: " + have + ")");
+    }
+  FeatureStore s = metadata_;
+  const auto n = static_cast<long>(s.frames.size());
+  for (const auto& d : descriptors_) {
+    if (!descriptors.empty() && std::find(descriptors.begin(), descriptors.end(), d) == descriptors.end()) continue;
+    const std::string name = kFeaturesPrefix + d;
+    const std::uint64_t cols = archive_.matrixInfo(name, io::ModelArchive::EntryKind::MatrixF32, n, -1).shape[1];
+    if (cols > static_cast<std::uint64_t>(std::numeric_limits<Eigen::Index>::max()) / sizeof(float) /
+                   std::max<std::uint64_t>(static_cast<std::uint64_t>(n), 1))
+      throw io::ModelFileError(io::ModelFileError::Kind::BadContent, path(),
+                               "entry '" + name + "' has " + std::to_string(cols) + " columns, more than memory can hold");
+    const auto dim = static_cast<Eigen::Index>(cols);
+    // features/<d> is n x dim row-major in the file: the memory of the dim x n
+    // column-major matrix (column i = frame i), so HDF5 reads straight into it.
+    Eigen::MatrixXf m(dim, n);
+    archive_.readMatrix(name, m.data(), n, dim);
+    s.features.emplace(d, std::move(m));
+  }
   return s;
 }
 

@@ -16,11 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "kdes/io/archive_reader.h"
 #include "kdes/io/frame_id.h"
-
-namespace kdes::io {
-class ModelArchive;
-}
 
 namespace kdes::pipeline {
 
@@ -56,14 +53,45 @@ struct FeatureStore {
   /// in the archive being written (the features are empty afterwards): a large merged
   /// store needs about twice its size in memory (archive + HDF5 image), not three times.
   void saveAndRelease(const std::string& path);
-  /// Validates the archive and the store's consistency; throws io::ModelFileError.
-  static FeatureStore load(const std::string& path);
+  /// Validates the archive and the store's consistency; throws io::ModelFileError. Reads
+  /// the features of `descriptors` only (all when empty), each matrix straight into its
+  /// Eigen storage (FeatureStoreReader::load); an unknown name is std::invalid_argument.
+  static FeatureStore load(const std::string& path, const std::vector<std::string>& descriptors = {});
 
   /// libsvm/liblinear text format, one line per frame: "<label index> 1:v1 2:v2 ..."
   /// (1-based feature indices, zeros omitted) over the given descriptors concatenated;
   /// label indices are 1-based positions in `classes` (written alongside as
   /// <path>.classes). Atomic.
   void exportLibsvm(const std::string& path, const std::vector<std::string>& descriptors, bool instance_labels) const;
+};
+
+/// A feature store file opened for reading: everything but the feature matrices is read
+/// and checked on opening, the matrices of the chosen descriptors on load(). Peak memory
+/// is the chosen matrices (HDF5 reads each into its Eigen::MatrixXf, no second copy).
+/// What is verified: see io::ArchiveReader (the root checksum and every entry read; a
+/// corrupted payload of a descriptor that is not loaded goes unnoticed).
+class FeatureStoreReader {
+ public:
+  /// Opens `path`: the archive (io::ArchiveReader), store/kind, frames, failures, config,
+  /// and each features/<descriptor> entry's kind and shape (a row per frame) from its
+  /// header. Throws io::ModelFileError naming the file, as FeatureStore::load always did.
+  explicit FeatureStoreReader(const std::string& path);
+
+  const std::string& path() const { return archive_.path(); }
+  /// The store without features: frames, failures, config.
+  const FeatureStore& metadata() const { return metadata_; }
+  /// The descriptors the file holds (its features/<name> entries), sorted by name.
+  const std::vector<std::string>& descriptors() const { return descriptors_; }
+  /// The metadata with the features of `descriptors` (all when empty), each read and
+  /// checked against its entry checksum (io::ModelFileError ChecksumMismatch naming the
+  /// file and the entry). A name the file does not hold is std::invalid_argument naming it
+  /// and listing what the store has, thrown before any matrix is read.
+  FeatureStore load(const std::vector<std::string>& descriptors = {}) const;
+
+ private:
+  io::ArchiveReader archive_;
+  FeatureStore metadata_;
+  std::vector<std::string> descriptors_;
 };
 
 }  // namespace kdes::pipeline
