@@ -28,6 +28,11 @@ NLOHMANN_JSON_SERIALIZE_ENUM(KpcaNormalization, {{KpcaNormalization::Package, "p
                                                  {KpcaNormalization::Paper, "paper"}})
 }  // namespace kdes::core
 
+namespace kdes::pooling {
+NLOHMANN_JSON_SERIALIZE_ENUM(EmptyWordRule, {{EmptyWordRule::KeepCentre, "keep"},
+                                             {EmptyWordRule::MoveToFarthest, "farthest"}})
+}  // namespace kdes::pooling
+
 namespace kdes::pipeline {
 namespace {
 
@@ -223,6 +228,7 @@ void visit(V& v, CodebookParams& p) {
   v("samples_per_frame", p.samples_per_frame);
   v("max_frames", p.max_frames);
   v("kmeans_plus_plus", p.kmeans_plus_plus);
+  v("empty_words", p.empty_words);
   v("seed", p.seed);
 }
 template <class V>

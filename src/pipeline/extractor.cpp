@@ -229,13 +229,15 @@ Codebooks learnCodebooks(const io::Dataset& dataset, const LocalExtractor& extra
     }
     kp.max_iterations = cfg.codebook.iterations;
     kp.init = cfg.codebook.kmeans_plus_plus ? pooling::KMeansInit::KMeansPlusPlus : pooling::KMeansInit::RandomSamples;
+    kp.empty_words = cfg.codebook.empty_words;
     kp.seed = cfg.codebook.seed * 1000003ULL + static_cast<std::uint64_t>(t);
     kp.num_threads = threads;
     const pooling::KMeansResult km = pooling::KMeans(kp).fit(all);
     pooling::EMK emk(cfg.emk.at(t));
     emk.fit(km.centers);
     log("codebooks: " + descriptorName(t) + ": " + std::to_string(km.centers.cols()) + " words from " +
-        std::to_string(total) + " samples (" + std::to_string(km.iterations) + " k-means iterations)");
+        std::to_string(total) + " samples (" + std::to_string(km.iterations) + " k-means iterations, " +
+        std::to_string(km.empty_cluster_moves) + " empty words met)");
     books.emplace(t, std::move(emk));
   }
   return books;

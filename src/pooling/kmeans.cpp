@@ -63,9 +63,10 @@ double exactDistances(const Eigen::MatrixXf& X, const Eigen::MatrixXf& C, const 
   return std::accumulate(dist.begin(), dist.end(), 0.0);
 }
 
-// Centres = means of their members; empty words move onto the farthest samples.
-int updateCenters(const Eigen::MatrixXf& X, const std::vector<int>& a,
-                  const std::vector<double>& dist, int threads, Eigen::MatrixXf& C) {
+// Centres = means of their members; empty words keep their centre or move onto the
+// farthest samples. Returns the number of empty words.
+int updateCenters(const Eigen::MatrixXf& X, const std::vector<int>& a, const std::vector<double>& dist,
+                  EmptyWordRule rule, int threads, Eigen::MatrixXf& C) {
   const Eigen::Index d = X.rows(), K = C.cols(), n = X.cols();
   // Members of each word in ascending sample order (counting sort).
   std::vector<int> start(static_cast<std::size_t>(K) + 1, 0);
@@ -87,7 +88,7 @@ int updateCenters(const Eigen::MatrixXf& X, const std::vector<int>& a,
     for (int m = b; m < e; ++m) sum += X.col(members[m]).cast<double>();
     C.col(k) = (sum / static_cast<double>(e - b)).cast<float>();
   }
-  if (!empty.empty()) {
+  if (!empty.empty() && rule == EmptyWordRule::MoveToFarthest) {
     // Farthest samples first; ties by lowest index.
     std::vector<int> order(static_cast<std::size_t>(n));
     std::iota(order.begin(), order.end(), 0);
@@ -179,14 +180,15 @@ KMeansResult KMeans::fit(const Eigen::MatrixXf& X) const {
   r.objective.push_back(exactDistances(X, r.centers, r.assignments, threads, dist));
   std::vector<int> next;
   for (int it = 0; it < p.max_iterations; ++it) {
-    const int moved = updateCenters(X, r.assignments, dist, threads, r.centers);
-    r.empty_cluster_moves += moved;
+    const int empty = updateCenters(X, r.assignments, dist, p.empty_words, threads, r.centers);
+    r.empty_cluster_moves += empty;
     ++r.iterations;
     assignBlocks(X, r.centers, threads, next);
     r.objective.push_back(exactDistances(X, r.centers, next, threads, dist));
     const bool same = next == r.assignments;
     r.assignments.swap(next);
-    if (same && moved == 0) {
+    // Kept empty words do not move: unchanged assignments are then a fixed point too.
+    if (same && (empty == 0 || p.empty_words == EmptyWordRule::KeepCentre)) {
       r.converged = true;
       break;
     }

@@ -54,6 +54,16 @@ TEST(Config, UnknownKeysAndValuesNameTheKey) {
   EXPECT_THROW(configFromJson(json::parse("[1, 2]")), std::invalid_argument);
 }
 
+TEST(Config, EmptyWordRuleIsThePackagesByDefaultAndNamed) {
+  using kdes::pooling::EmptyWordRule;
+  EXPECT_EQ(PipelineConfig().codebook.empty_words, EmptyWordRule::KeepCentre);
+  EXPECT_EQ(toJson(PipelineConfig())["codebook"]["empty_words"], "keep");
+  EXPECT_EQ(configFromJson(json::parse(R"({"codebook":{"empty_words":"farthest"}})")).codebook.empty_words,
+            EmptyWordRule::MoveToFarthest);
+  EXPECT_NE(errorOf(R"({"codebook":{"empty_words":"nearest"}})").find("codebook.empty_words: unknown value"),
+            std::string::npos);
+}
+
 // Found by test/fuzz/fuzz_config: nlohmann's get<int>() of a number outside int's range is
 // a float-to-int overflow (undefined behaviour); such values are now errors.
 TEST(Config, NumbersOutsideTheFieldsRangeOrKindAreErrors) {

@@ -4,10 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
+#include "kdes/core/sampling.h"
 #include "test_utils.h"
 
+using kdes::pooling::EmptyWordRule;
 using kdes::pooling::KMeans;
 using kdes::pooling::KMeansInit;
 using kdes::pooling::KMeansParams;
@@ -126,6 +129,7 @@ TEST(KMeans, EmptyClustersAreReseededOnFarthestSamples) {
   KMeansParams p;
   p.num_words = 3;
   p.max_iterations = 10;
+  p.empty_words = EmptyWordRule::MoveToFarthest;
   // Find a seed whose random initial words include a duplicate (two equal samples).
   bool found = false;
   for (std::uint64_t seed = 0; seed < 200 && !found; ++seed) {
@@ -138,6 +142,65 @@ TEST(KMeans, EmptyClustersAreReseededOnFarthestSamples) {
     EXPECT_GT(r.objective.front(), 0.0);
   }
   EXPECT_TRUE(found) << "no seed produced an empty cluster";
+}
+
+// The package's kmeans_bo, written out slowly: K distinct random samples as the start (the
+// same draw as kdes's), then exactly `iterations` Lloyd steps in double; a word without
+// samples keeps its centre; ties go to the lowest word (Octave's min).
+Eigen::MatrixXd packageKmeansBo(const Eigen::MatrixXf& X, int K, int iterations, std::uint64_t seed,
+                                std::vector<int>& group) {
+  const std::vector<int> start = kdes::core::sampleWithoutReplacement(static_cast<int>(X.cols()), K, seed);
+  const Eigen::MatrixXd Xd = X.cast<double>();
+  Eigen::MatrixXd C(X.rows(), K);
+  for (int k = 0; k < K; ++k) C.col(k) = Xd.col(start[k]);
+  group.assign(static_cast<std::size_t>(X.cols()), 0);
+  for (int it = 0; it < iterations; ++it) {
+    for (Eigen::Index i = 0; i < X.cols(); ++i) {
+      double best = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < K; ++k) {
+        const double d = (Xd.col(i) - C.col(k)).squaredNorm();
+        if (d < best) best = d, group[i] = k;
+      }
+    }
+    for (int k = 0; k < K; ++k) {
+      Eigen::VectorXd sum = Eigen::VectorXd::Zero(X.rows());
+      int n = 0;
+      for (Eigen::Index i = 0; i < X.cols(); ++i)
+        if (group[i] == k) sum += Xd.col(i), ++n;
+      if (n > 0) C.col(k) = sum / n;
+    }
+  }
+  return C;
+}
+
+TEST(KMeans, KeepCentreRuleIsThePackagesKmeansBo) {
+  // 40 distinct points, each 8 times: 30 random starting words almost surely include
+  // equal samples, so some words are empty from the first step on.
+  const Eigen::MatrixXf distinct = uniformData(6, 40, 11);
+  Eigen::MatrixXf X(6, 320);
+  for (int i = 0; i < 320; ++i) X.col(i) = distinct.col((i * 7) % 40);
+  int checked_with_empty = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    KMeansParams p;
+    p.num_words = 30;
+    p.max_iterations = 50;
+    p.seed = seed;
+    p.num_threads = 2;
+    ASSERT_EQ(p.empty_words, EmptyWordRule::KeepCentre);  // the package's rule is the default
+    const auto r = KMeans(p).fit(X);
+    std::vector<int> group;
+    const Eigen::MatrixXd ref = packageKmeansBo(X, 30, 50, seed, group);
+    EXPECT_LT((r.centers.cast<double>() - ref).cwiseAbs().maxCoeff(), 1e-5) << "seed " << seed;
+    EXPECT_EQ(r.assignments, group) << "seed " << seed;
+    if (r.empty_cluster_moves > 0) ++checked_with_empty;
+    // The other rule moves those words onto points, so it ends with a smaller objective.
+    p.empty_words = EmptyWordRule::MoveToFarthest;
+    const auto moved = KMeans(p).fit(X);
+    if (r.empty_cluster_moves > 0) {
+      EXPECT_LT(moved.objective.back(), r.objective.back()) << "seed " << seed;
+    }
+  }
+  EXPECT_GE(checked_with_empty, 3) << "too few seeds produced empty words to test the rule";
 }
 
 TEST(KMeans, FewerSamplesThanWordsFailsClearly) {

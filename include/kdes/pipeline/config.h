@@ -18,6 +18,7 @@
 #include "kdes/image/lbp_kdes.h"
 #include "kdes/pipeline/descriptor_set.h"
 #include "kdes/pooling/emk.h"
+#include "kdes/pooling/kmeans.h"
 
 namespace kdes::pipeline {
 
@@ -73,6 +74,9 @@ struct CodebookParams {
   int samples_per_frame = 10;   ///< package: 10
   int max_frames = 400;         ///< frames sampled to learn from (0 = all); see docs/pipeline.md
   bool kmeans_plus_plus = false;
+  /// "keep": an empty word keeps its centre (package kmeans_bo); "farthest": it moves onto
+  /// the farthest sample (kdes's rule until this option; docs/pipeline.md, docs/results.md).
+  pooling::EmptyWordRule empty_words = pooling::EmptyWordRule::KeepCentre;
   std::uint64_t seed = 1;
 };
 

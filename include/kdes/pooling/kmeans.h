@@ -12,10 +12,13 @@
 // Vassilvitskii 2007: each next centre drawn with probability proportional to the
 // squared distance to the nearest centre chosen so far; seeded).
 //
-// Empty clusters: a word that loses all its samples is moved onto the sample that is
-// farthest from its own centre (ties: lowest index; several empty words take the next
-// farthest ones). That sample then has distance 0 to a centre, so J cannot increase,
-// and the word is useful again. The number of such moves is reported.
+// Empty clusters (`empty_words`): a word that loses all its samples either keeps its
+// centre (EmptyWordRule::KeepCentre, the package's kmeans_bo: the update step only
+// recomputes words that have members; the word may win samples back later) or is moved
+// onto the sample that is farthest from its own centre (EmptyWordRule::MoveToFarthest;
+// ties: lowest index; several empty words take the next farthest ones; that sample then
+// has distance 0 to a centre, so J cannot increase). Either way J never increases; the
+// number of empty words met (summed over the update steps) is reported.
 //
 // Package defaults (kdes_2.0): 10 descriptors sampled per training frame, 1000 words,
 // 50 Lloyd iterations. Assignment distances use the expansion
@@ -31,12 +34,15 @@
 namespace kdes::pooling {
 
 enum class KMeansInit { RandomSamples, KMeansPlusPlus };
+/// What the update step does with a word that has no samples (see above).
+enum class EmptyWordRule { KeepCentre, MoveToFarthest };
 
 /// Configuration of codebook learning (what the user chooses).
 struct KMeansParams {
   int num_words = 1000;     ///< package: 1000
   int max_iterations = 50;  ///< package: 50 Lloyd iterations
   KMeansInit init = KMeansInit::RandomSamples;
+  EmptyWordRule empty_words = EmptyWordRule::KeepCentre;  ///< package: KeepCentre
   std::uint64_t seed = 0;
   int num_threads = 0;  ///< OpenMP threads; 0 = all available
 };
@@ -50,7 +56,7 @@ struct KMeansResult {
   std::vector<double> objective;
   int iterations = 0;           ///< update steps performed
   bool converged = false;       ///< stopped because no assignment changed
-  int empty_cluster_moves = 0;  ///< words re-seeded because they were empty
+  int empty_cluster_moves = 0;  ///< empty words met over the update steps (moved or kept)
 };
 
 class KMeans {
