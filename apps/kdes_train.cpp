@@ -91,11 +91,16 @@ int main(int argc, char** argv) {
       return app::kInputError;
     }
   if (chosen.empty()) chosen = stored;
-  {  // canonical order (depth descriptors first), as in the papers' tables
+  try {  // canonical order (depth descriptors first), as in the papers' tables
     std::string all;
     for (const auto& d : chosen) all += (all.empty() ? "" : ",") + d;
-    chosen.clear();
-    for (auto t : pipeline::parseDescriptorList(all)) chosen.push_back(pipeline::descriptorName(t));
+    std::vector<std::string> ordered;
+    for (auto t : pipeline::parseDescriptorList(all)) ordered.push_back(pipeline::descriptorName(t));
+    chosen.swap(ordered);
+  } catch (const std::exception& e) {
+    // Only the store's own names can fail here (the flag's were parsed above).
+    err(store_path.string() + ": its features are not all descriptors this kdes knows (" + e.what() + ")");
+    return app::kInputError;
   }
   pipeline::FeatureStore store;
   try {

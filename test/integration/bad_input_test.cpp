@@ -282,6 +282,20 @@ TEST_F(BadInputTest, BadModelsStoresAndCloudsAreNamed) {
     expectNamed(p, m.string(), "kdes_predict, bad model");
   }
 
+  // A store holding a descriptor this kdes does not know (written by another version).
+  const fs::path foreign_dir = bad / "foreign-store";
+  fs::create_directories(foreign_dir);
+  {
+    ModelArchive a = ModelArchive::load(store.string());
+    const auto& e = a.matrixEntry("features/size", ModelArchive::EntryKind::MatrixF32, -1, -1);
+    a.putMatrixRowMajor("features/mystery", e.shape[0], e.shape[1], e.f32);
+    a.save((foreign_dir / "features.h5").string());
+  }
+  const RunResult foreign = run("kdes_train", {foreign_dir.string(), "--protocol", "instance-lso"});
+  EXPECT_EQ(foreign.exit_code, 2) << foreign.output;
+  expectNamed(foreign, (foreign_dir / "features.h5").string(), "kdes_train, unknown descriptor in the store");
+  EXPECT_NE(foreign.output.find("mystery"), std::string::npos) << foreign.output;
+
   // PCD clouds: all points NaN, garbage, and a missing file; next to a good frame.
   const fs::path nan_pcd = bad / "box_1_1_1.pcd", junk_pcd = bad / "junk.pcd";
   {
