@@ -10,6 +10,7 @@
 
 #include "app_common.h"
 #include "kdes/eval/evaluation.h"
+#include "kdes/eval/training.h"
 #include "kdes/io/atomic_file.h"
 #include "kdes/io/model_archive.h"
 #include "kdes/pipeline/recognizer.h"
@@ -92,11 +93,7 @@ int main(int argc, char** argv) {
     }
   if (chosen.empty()) chosen = stored;
   try {  // canonical order (depth descriptors first), as in the papers' tables
-    std::string all;
-    for (const auto& d : chosen) all += (all.empty() ? "" : ",") + d;
-    std::vector<std::string> ordered;
-    for (auto t : pipeline::parseDescriptorList(all)) ordered.push_back(pipeline::descriptorName(t));
-    chosen.swap(ordered);
+    chosen = pipeline::canonicalDescriptorNames(chosen);
   } catch (const std::exception& e) {
     // Only the store's own names can fail here (the flag's were parsed above).
     err(store_path.string() + ": its features are not all descriptors this kdes knows (" + e.what() + ")");
@@ -116,25 +113,10 @@ int main(int argc, char** argv) {
   if (block_weights == "auto") {
     cp.auto_block_weights = true;
     if (!weight_grid.empty()) {
-      cp.block_weight_grid.clear();
-      std::stringstream ss(weight_grid);
-      std::string item;
-      while (std::getline(ss, item, ',')) {
-        std::size_t used = 0;
-        double v = 0;
-        try {
-          v = std::stod(item, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used == 0 || used != item.size() || !std::isfinite(v) || v <= 0) {
-          err("--block-weight-grid: \"" + item + "\" is not a number > 0");
-          return app::kUsage;
-        }
-        cp.block_weight_grid.push_back(v);
-      }
-      if (cp.block_weight_grid.empty()) {
-        err("--block-weight-grid: empty list");
+      try {
+        cp.block_weight_grid = pipeline::parseBlockWeightGrid(weight_grid);
+      } catch (const std::exception& e) {
+        err(std::string("--block-weight-grid: ") + e.what());
         return app::kUsage;
       }
     }
@@ -195,34 +177,16 @@ int main(int argc, char** argv) {
       const std::string lab = label.empty() ? (protocol.empty() ? "category" : eval::labelKindName(eval::protocolLabel(
                                                                                   protocol == "greedy" ? eval::Protocol::Category : eval::parseProtocol(protocol))))
                                             : label;
-      const auto kind = eval::parseLabelKind(lab);
-      std::vector<std::string> y;
-      for (const auto& f : store.frames) y.push_back(eval::labelOf(f, kind));
-      // The store's matrices are the training set (moved, not copied: store.features is not used below).
-      pipeline::FeatureSet X = std::move(store.features);
-      // One classifier: the single descriptor, or the combination of all chosen ones.
-      std::vector<std::string> used = chosen;
       if (chosen.size() > 1 && !combine)
         std::cerr << "kdes_train: several descriptors chosen; the saved model combines them (" << chosen.size() << " blocks)\n";
-      std::vector<int> groups;  // folds of --block-weights auto: the frames' videos
-      for (const auto& f : store.frames) groups.push_back(f.video);
-      pipeline::ObjectClassifier clf(cp);
-      clf.fit(X, used, y, groups);
-      if (used.size() > 1)
-        std::cerr << "kdes_train: block weights of the model: " << pipeline::formatBlockWeights(clf.blockWeights())
-                  << (cp.auto_block_weights ? " (chosen by cross-validation on the training frames)" : "") << "\n";
-      const pipeline::PipelineConfig config = pipeline::configFromJson(store.config.at("config"));
-      std::vector<pipeline::DescriptorType> types;
-      for (const auto& d : used) types.push_back(pipeline::parseDescriptorName(d));
-      types = pipeline::parseDescriptorList(pipeline::joinDescriptorNames(types));
-      const io::ModelArchive books_archive = io::ModelArchive::load((base / "codebooks.h5").string());
-      pipeline::Codebooks books = pipeline::loadCodebooks(books_archive, types, config);
-      nlohmann::json training = {{"frames", store.size()}, {"features", fs::absolute(store_path).string()},
-                                 {"label", lab}, {"descriptors", used}, {"block_normalization", block_norm},
-                                 {"block_weights", clf.blockWeights()}, {"auto_block_weights", cp.auto_block_weights},
-                                 {"seed", seed}, {"kdes_version", app::versionString()}, {"classes", clf.classes()}};
-      if (!protocol.empty()) training["evaluated_with"] = protocol;
-      pipeline::Recognizer rec(config, types, std::move(books), std::move(clf), lab, training);
+      eval::TrainOptions to;
+      to.label = eval::parseLabelKind(lab);
+      to.descriptors = chosen;
+      to.classifier = cp;
+      to.record = {{"features", fs::absolute(store_path).string()}, {"kdes_version", app::versionString()}};
+      if (!protocol.empty()) to.record["evaluated_with"] = protocol;
+      to.log = [](const std::string& m) { std::cerr << "kdes_train: " << m << "\n"; };
+      const pipeline::Recognizer rec = eval::trainRecognizer(store, (base / "codebooks.h5").string(), to);
       rec.save(model_file);
       std::cout << "model: " << model_file << " (" << lab << " recognition, " << rec.classifier().classes().size()
                 << " classes, " << store.size() << " training frames)\n";

@@ -5,7 +5,7 @@
 set -euo pipefail
 
 PACKAGES=(
-  cmake make g++ pkg-config ca-certificates
+  cmake make g++ pkg-config ca-certificates ccache
   libeigen3-dev libpcl-dev libflann-dev libopencv-dev
   libsvm-dev liblinear-dev libopenblas-dev
   libhdf5-dev nlohmann-json3-dev libcli11-dev libyaml-dev

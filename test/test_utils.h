@@ -56,9 +56,17 @@ class TempDir {
 
 }  // namespace kdes::test
 
-/// Skips the current test, with a message saying what is missing, when `path` is absent.
-#define KDES_REQUIRE_PATH(path)                                                        \
-  do {                                                                                 \
-    if (!std::filesystem::exists(path))                                                \
-      GTEST_SKIP() << "shared data not present: " << (path) << " (tests using it skip)"; \
+/// Skips the current test with `what` when `cond` is false. In CI (environment CI=true) it
+/// fails instead: CI installs every tool and has ../shared beside the checkout, so a skip
+/// there would hide a broken test.
+#define KDES_REQUIRE(cond, what)                                                      \
+  do {                                                                                \
+    if (!(cond)) {                                                                    \
+      const char* ci_ = std::getenv("CI");                                            \
+      if (ci_ && std::string(ci_) == "true") FAIL() << what << " (CI=true: required)"; \
+      GTEST_SKIP() << what << " (tests using it skip)";                                 \
+    }                                                                                 \
   } while (0)
+
+/// KDES_REQUIRE for a file or folder, e.g. the shared real data.
+#define KDES_REQUIRE_PATH(path) KDES_REQUIRE(std::filesystem::exists(path), "not present: " << (path))

@@ -78,6 +78,26 @@ std::map<std::string, double> parseBlockWeights(const std::string& text, const s
   return out;
 }
 
+std::vector<double> parseBlockWeightGrid(const std::string& text) {
+  std::vector<double> grid;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || !std::isfinite(v) || v <= 0)
+      throw std::invalid_argument("\"" + item + "\" is not a number > 0");
+    grid.push_back(v);
+  }
+  if (grid.empty()) throw std::invalid_argument("empty list");
+  return grid;
+}
+
 std::string formatBlockWeights(const std::map<std::string, double>& weights) {
   std::string s;
   for (const auto& [n, w] : weights) s += (s.empty() ? "" : ",") + n + "=" + number(w);

@@ -70,6 +70,16 @@ std::string joinDescriptorNames(const std::vector<DescriptorType>& types) {
   return s;
 }
 
+std::vector<std::string> canonicalDescriptorNames(const std::vector<std::string>& names) {
+  if (names.empty()) throw std::invalid_argument("empty descriptor list");
+  std::vector<DescriptorType> chosen;
+  for (const auto& n : names) chosen.push_back(parseDescriptorName(n));
+  std::vector<std::string> out;
+  for (DescriptorType t : allDescriptorTypes())
+    if (std::find(chosen.begin(), chosen.end(), t) != chosen.end()) out.push_back(descriptorName(t));
+  return out;
+}
+
 bool isPooled(DescriptorType t) { return t != DescriptorType::Covariance; }
 
 bool needsColor(DescriptorType t) {

@@ -7,7 +7,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "kdes/eval/training.h"
 #include "kdes/pipeline/feature_store.h"
+#include "kdes/pipeline/recognizer.h"
 #include "test_utils.h"
 
 namespace fs = std::filesystem;
@@ -74,7 +76,7 @@ class AppsEndToEnd : public ::testing::Test {
     tmp_ = nullptr;
   }
   void SetUp() override {
-    if (!fs::exists(bin("kdes_extract"))) GTEST_SKIP() << "apps not built";
+    KDES_REQUIRE(fs::exists(bin("kdes_extract")), "apps not built: " << bin("kdes_extract"));
   }
   static kdes::test::TempDir* tmp_;
   static CmdResult extract_;
@@ -131,6 +133,26 @@ TEST_F(AppsEndToEnd, SavedModelPredictsAndEvaluatesAnotherFolder) {
                       tmp_->path());
   ASSERT_EQ(tr.code, 0) << tr.err;
   ASSERT_TRUE(fs::exists(model));
+  {  // The library call the CLI makes gives the same recogniser (order of names given does not matter).
+    auto store = kdes::pipeline::FeatureStore::load((f / "features.h5").string(), {"spin", "depth-gradient"});
+    const auto features = store.features;
+    kdes::eval::TrainOptions to;
+    to.descriptors = {"spin", "depth-gradient"};
+    const auto lib = kdes::eval::trainRecognizer(store, (f / "codebooks.h5").string(), to);
+    EXPECT_TRUE(store.features.empty()) << "the chosen matrices are moved out of the store";
+    const auto cli = kdes::pipeline::Recognizer::load(model.string());
+    EXPECT_EQ(lib.training().at("descriptors"), cli.training().at("descriptors"));
+    EXPECT_EQ(lib.classifier().classes(), cli.classifier().classes());
+    const auto a = lib.predictFeatures(features), b = cli.predictFeatures(features);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].label, b[i].label);
+      EXPECT_EQ(a[i].scores, b[i].scores);
+    }
+    auto empty = kdes::pipeline::FeatureStore::load((f / "features.h5").string(), {"spin"});
+    to.descriptors = {"size"};
+    EXPECT_THROW(kdes::eval::trainRecognizer(empty, (f / "codebooks.h5").string(), to), std::invalid_argument);
+  }
   const fs::path other = tmp_->path() / "other";
   ASSERT_EQ(run(bin("kdes_synth") + " " + other.string() + " --seed 77 --frames-per-revolution 2 --categories sphere box torus",
                 tmp_->path()).code, 0);

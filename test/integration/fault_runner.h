@@ -18,6 +18,8 @@
 #include <thread>
 #include <vector>
 
+#include "test_utils.h"
+
 namespace kdes::test {
 
 /// Where the apps of this build are (KDES_APPS_DIR overrides, e.g. to test another build).
@@ -26,11 +28,8 @@ inline std::filesystem::path appPath(const std::string& name) {
   return std::filesystem::path(KDES_BINARY_DIR) / "apps" / name;
 }
 
-#define KDES_REQUIRE_APP(name)                                                                     \
-  do {                                                                                             \
-    if (!std::filesystem::exists(::kdes::test::appPath(name)))                                     \
-      GTEST_SKIP() << "app not built: " << ::kdes::test::appPath(name) << " (build the apps first)"; \
-  } while (0)
+#define KDES_REQUIRE_APP(name) \
+  KDES_REQUIRE(std::filesystem::exists(::kdes::test::appPath(name)), "app not built: " << ::kdes::test::appPath(name))
 
 struct RunOptions {
   long file_size_limit = 0;          ///< bytes; 0 = none

@@ -77,9 +77,8 @@ TEST(KernelSVM, LearnsXorPerfectlyWithRbf) {
 }
 
 TEST(KernelSVM, MatchesLibsvmCommandLineTools) {
-  if (!std::filesystem::exists("/usr/bin/svm-train") ||
-      !std::filesystem::exists("/usr/bin/svm-predict"))
-    GTEST_SKIP() << "libsvm-tools not installed";
+  KDES_REQUIRE(std::filesystem::exists("/usr/bin/svm-train") && std::filesystem::exists("/usr/bin/svm-predict"),
+               "libsvm-tools not installed");
   kdes::test::TempDir tmp("libsvm_tools");
   Eigen::MatrixXf X, Xt;
   std::vector<int> y, yt;

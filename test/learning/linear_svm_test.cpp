@@ -122,8 +122,8 @@ TEST(LinearSVM, OtherSolversAreSelectable) {
 }
 
 TEST(LinearSVM, MatchesLiblinearCommandLineTools) {
-  if (!haveTool("/usr/bin/liblinear-train") || !haveTool("/usr/bin/liblinear-predict"))
-    GTEST_SKIP() << "liblinear-tools not installed";
+  KDES_REQUIRE(haveTool("/usr/bin/liblinear-train") && haveTool("/usr/bin/liblinear-predict"),
+               "liblinear-tools not installed");
   kdes::test::TempDir tmp("liblinear_tools");
   Eigen::MatrixXf X, Xt;
   std::vector<int> y, yt;

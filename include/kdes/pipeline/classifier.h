@@ -104,6 +104,9 @@ class ObjectClassifier {
 /// (when not empty) and each value a finite number > 0. Throws std::invalid_argument
 /// naming the bad item.
 std::map<std::string, double> parseBlockWeights(const std::string& text, const std::vector<std::string>& allowed = {});
+/// "0.5,1,2" -> the candidate weights of automatic block weights; throws
+/// std::invalid_argument naming an item that is not a finite number > 0, or an empty list.
+std::vector<double> parseBlockWeightGrid(const std::string& text);
 /// "depth-gradient=1,spin=2" (the inverse of parseBlockWeights, shortest round-trip numbers).
 std::string formatBlockWeights(const std::map<std::string, double>& weights);
 

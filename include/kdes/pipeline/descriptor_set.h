@@ -29,6 +29,9 @@ DescriptorType parseDescriptorName(const std::string& name);
 /// std::invalid_argument for an unknown name or an empty list.
 std::vector<DescriptorType> parseDescriptorList(const std::string& list);
 std::string joinDescriptorNames(const std::vector<DescriptorType>& types);
+/// Descriptor names (no groups) -> the same names, unique, in canonical order. Throws
+/// std::invalid_argument for an unknown name or an empty list.
+std::vector<std::string> canonicalDescriptorNames(const std::vector<std::string>& names);
 
 /// EMK-pooled local descriptors (all but covariance).
 bool isPooled(DescriptorType t);

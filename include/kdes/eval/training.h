@@ -1,0 +1,39 @@
+#pragma once
+// Training a recogniser on every frame of a feature store: what `kdes_train --save-model`
+// does, as a library call (C++ and Python users get the same model as the CLI).
+//
+// The chosen descriptors' matrices are moved out of the store into one ObjectClassifier
+// (one descriptor, or the combination of all chosen ones with the classifier's block
+// normalisation and weights); the codebooks the store was extracted with are loaded from
+// codebooks.h5 beside it; the result carries the pipeline configuration the store records.
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "kdes/eval/protocols.h"
+#include "kdes/pipeline/classifier.h"
+#include "kdes/pipeline/feature_store.h"
+#include "kdes/pipeline/recognizer.h"
+
+namespace kdes::eval {
+
+struct TrainOptions {
+  LabelKind label = LabelKind::Category;  ///< what the recogniser predicts
+  /// Descriptors to train on (names); empty: every descriptor of the store. Used in the
+  /// canonical order (pipeline::canonicalDescriptorNames) whatever the order given.
+  std::vector<std::string> descriptors;
+  pipeline::ClassifierParams classifier;  ///< power is taken from the store's configuration
+  /// Extra fields for the model's training record (e.g. kdes_version, evaluated_with).
+  nlohmann::json record = nlohmann::json::object();
+  std::function<void(const std::string&)> log;  ///< notices (the weights chosen, ...)
+};
+
+/// Trains on every frame of `store` (its features are moved out: the store keeps its
+/// frames and configuration). `codebooks_path` is the codebooks.h5 written with the store.
+/// Throws std::invalid_argument when the store lacks a chosen descriptor or records no
+/// configuration, and what ModelArchive::load / loadCodebooks throw for bad codebooks.
+pipeline::Recognizer trainRecognizer(pipeline::FeatureStore& store, const std::string& codebooks_path,
+                                     const TrainOptions& options);
+
+}  // namespace kdes::eval

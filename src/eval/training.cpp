@@ -1,0 +1,65 @@
+#include "kdes/eval/training.h"
+
+#include <stdexcept>
+#include <utility>
+
+#include "kdes/io/model_archive.h"
+#include "kdes/pipeline/config.h"
+#include "kdes/pipeline/descriptor_set.h"
+
+namespace kdes::eval {
+
+pipeline::Recognizer trainRecognizer(pipeline::FeatureStore& store, const std::string& codebooks_path,
+                                     const TrainOptions& options) {
+  if (store.size() == 0) throw std::invalid_argument("the feature store holds no frame to train on");
+  if (!store.config.contains("config")) throw std::invalid_argument("the feature store records no configuration");
+  const pipeline::PipelineConfig config = pipeline::configFromJson(store.config.at("config"));
+
+  std::vector<std::string> used = options.descriptors;
+  if (used.empty())
+    for (const auto& [name, m] : store.features) used.push_back(name);
+  used = pipeline::canonicalDescriptorNames(used);
+  for (const auto& d : used)
+    if (!store.features.count(d)) throw std::invalid_argument("the feature store has no " + d + " features");
+
+  const std::string label = labelKindName(options.label);
+  std::vector<std::string> y;
+  std::vector<int> groups;  // folds of automatic block weights: the frames' videos
+  y.reserve(store.size());
+  groups.reserve(store.size());
+  for (const auto& f : store.frames) {
+    y.push_back(labelOf(f, options.label));
+    groups.push_back(f.video);
+  }
+
+  pipeline::ClassifierParams cp = options.classifier;
+  cp.power = config.power;
+  // The chosen matrices are the training set (moved, not copied).
+  pipeline::FeatureSet X;
+  for (const auto& d : used) X[d] = std::move(store.features.at(d));
+  for (const auto& d : used) store.features.erase(d);
+  pipeline::ObjectClassifier clf(cp);
+  clf.fit(X, used, y, groups);
+  X.clear();
+  if (used.size() > 1 && options.log)
+    options.log("block weights of the model: " + pipeline::formatBlockWeights(clf.blockWeights()) +
+                (cp.auto_block_weights ? " (chosen by cross-validation on the training frames)" : ""));
+
+  std::vector<pipeline::DescriptorType> types;
+  for (const auto& d : used) types.push_back(pipeline::parseDescriptorName(d));
+  const io::ModelArchive books_archive = io::ModelArchive::load(codebooks_path);
+  pipeline::Codebooks books = pipeline::loadCodebooks(books_archive, types, config);
+
+  nlohmann::json training = options.record.is_object() ? options.record : nlohmann::json::object();
+  training["frames"] = store.size();
+  training["label"] = label;
+  training["descriptors"] = used;
+  training["block_normalization"] = cp.block_normalization;
+  training["block_weights"] = clf.blockWeights();
+  training["auto_block_weights"] = cp.auto_block_weights;
+  training["seed"] = cp.seed;
+  training["classes"] = clf.classes();
+  return pipeline::Recognizer(config, std::move(types), std::move(books), std::move(clf), label, std::move(training));
+}
+
+}  // namespace kdes::eval
