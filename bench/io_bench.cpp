@@ -1,5 +1,7 @@
 // Loading and back-projecting one real frame, against loading the dataset's own PCD of
-// the same frame with PCL (what a user would otherwise do to get a cloud).
+// the same frame with PCL (what a user would otherwise do to get a cloud); and the
+// archive checksum of a 64 MiB float matrix entry, format version 2 (XXH3-64) against
+// version 1 (FNV-1a 64, the baseline).
 //   build/bench/bench_io --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -8,6 +10,7 @@
 #include <pcl/io/pcd_io.h>
 
 #include "kdes/geometry/back_projection.h"
+#include "kdes/io/model_archive.h"
 #include "kdes/io/rgbd_frame.h"
 
 namespace fs = std::filesystem;
@@ -61,5 +64,20 @@ static void BM_Baseline_PclLoadDatasetPcd(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_Baseline_PclLoadDatasetPcd)->Unit(benchmark::kMillisecond);
+
+// One 64 MiB matrix_f32 entry (a 1,200-frame spin block of a feature store), hashed
+// as load() and the streaming writer hash it; bytes/s is the checksum's throughput.
+static void BM_ArchiveHash(benchmark::State& st) {
+  const int version = static_cast<int>(st.range(0));
+  kdes::io::ModelArchive::Entry e;
+  e.kind = kdes::io::ModelArchive::EntryKind::MatrixF32;
+  e.shape = {1u << 12, 1u << 12};
+  e.f32.resize(std::size_t{1} << 24);
+  for (std::size_t i = 0; i < e.f32.size(); ++i) e.f32[i] = static_cast<float>(i % 1000) * 1e-3f;
+  for (auto _ : st) benchmark::DoNotOptimize(kdes::io::ModelArchive::entryChecksum("features/spin", e, version));
+  st.SetBytesProcessed(static_cast<std::int64_t>(st.iterations()) * static_cast<std::int64_t>(e.f32.size() * 4));
+  st.SetLabel(version == 1 ? "v1 FNV-1a 64 (baseline)" : "v2 XXH3-64");
+}
+BENCHMARK(BM_ArchiveHash)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -51,6 +51,14 @@ if(NOT TARGET kdes_ext::yaml)
   set_target_properties(kdes_ext::yaml PROPERTIES IMPORTED_LOCATION "${KDES_YAML_LIBRARY}"
     INTERFACE_INCLUDE_DIRECTORIES "${KDES_YAML_INCLUDE_DIR}")
 endif()
+# xxHash (XXH3: the checksum of model and store files, format version 2).
+if(NOT TARGET kdes_ext::xxhash)
+  find_path(KDES_XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
+  find_library(KDES_XXHASH_LIBRARY NAMES xxhash REQUIRED)
+  add_library(kdes_ext::xxhash UNKNOWN IMPORTED)
+  set_target_properties(kdes_ext::xxhash PROPERTIES IMPORTED_LOCATION "${KDES_XXHASH_LIBRARY}"
+    INTERFACE_INCLUDE_DIRECTORIES "${KDES_XXHASH_INCLUDE_DIR}")
+endif()
 # OpenBLAS (runtime-dispatching kernels, safe for the non-AVX PCL build) with its cblas.h.
 if(NOT TARGET kdes_ext::blas)
   find_library(KDES_OPENBLAS_LIBRARY NAMES openblas REQUIRED)

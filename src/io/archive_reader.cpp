@@ -56,13 +56,14 @@ bool readIntAttr(const H5::H5Object& obj, const char* name, long long& out) {
 
 // The entry's kind, shape and stored checksum, or WrongFormat.
 ArchiveReader::EntryInfo describe(const H5::DataSet& ds, const std::string& name,
-                                  const std::string& path) {
+                                  const std::string& path, int version) {
   std::string kind;
   if (!readStringAttr(ds, "kind", kind))
     fail(path, Kind::WrongFormat, "dataset '" + name + "' has no 'kind' attribute");
   ArchiveReader::EntryInfo info;
-  if (!readU64Attr(ds, "fnv1a64", info.checksum))
-    fail(path, Kind::WrongFormat, "dataset '" + name + "' has no 'fnv1a64' attribute");
+  const char* sum_attr = ModelArchive::checksumAttribute(version);
+  if (!readU64Attr(ds, sum_attr, info.checksum))
+    fail(path, Kind::WrongFormat, "dataset '" + name + "' has no '" + sum_attr + "' attribute");
   H5::DataSpace space = ds.getSpace();
   const int rank = space.getSimpleExtentNdims();
   std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
@@ -138,18 +139,19 @@ OpenedArchive openArchive(const std::string& path) {
   long long version = 0;
   if (!readIntAttr(root, "format_version", version))
     fail(path, Kind::WrongFormat, "root attribute 'format_version' is missing");
-  if (version != ModelArchive::kFormatVersion)
+  if (version < ModelArchive::kMinFormatVersion || version > ModelArchive::kFormatVersion)
     fail(path, Kind::WrongVersion,
          "model file format version " + std::to_string(version) +
-             " is not supported (this build reads version " +
-             std::to_string(ModelArchive::kFormatVersion) + ")");
+             " is not supported (this build reads versions " + std::to_string(ModelArchive::kMinFormatVersion) +
+             " to " + std::to_string(ModelArchive::kFormatVersion) + ")");
+  out.version = static_cast<int>(version);
   if (!readU64Attr(root, "checksum", out.root_checksum) ||
       !readU64Attr(root, "entry_count", out.entry_count))
     fail(path, Kind::WrongFormat, "root attributes 'checksum'/'entry_count' are missing");
   return out;
 }
 
-void visitDatasets(const H5::Group& group, const std::string& prefix, const std::string& path,
+void visitDatasets(const H5::Group& group, const std::string& prefix, const std::string& path, int version,
                    const DatasetVisitor& visit) {
   const hsize_t n = group.getNumObjs();
   for (hsize_t i = 0; i < n; ++i) {
@@ -157,10 +159,10 @@ void visitDatasets(const H5::Group& group, const std::string& prefix, const std:
     const std::string name = prefix.empty() ? child : prefix + "/" + child;
     const H5G_obj_t type = group.getObjTypeByIdx(i);
     if (type == H5G_GROUP) {
-      visitDatasets(group.openGroup(child), name, path, visit);
+      visitDatasets(group.openGroup(child), name, path, version, visit);
     } else if (type == H5G_DATASET) {
       const H5::DataSet ds = group.openDataSet(child);
-      visit(ds, name, describe(ds, name, path));
+      visit(ds, name, describe(ds, name, path, version));
     } else {
       fail(path, Kind::WrongFormat, "object '" + name + "' is neither a group nor a dataset");
     }
@@ -168,7 +170,7 @@ void visitDatasets(const H5::Group& group, const std::string& prefix, const std:
 }
 
 ModelArchive::Entry readEntry(const H5::DataSet& ds, const std::string& name,
-                              const ArchiveReader::EntryInfo& info, const std::string& path) {
+                              const ArchiveReader::EntryInfo& info, const std::string& path, int version) {
   ModelArchive::Entry e;
   e.kind = info.kind;
   e.shape = info.shape;
@@ -197,7 +199,7 @@ ModelArchive::Entry readEntry(const H5::DataSet& ds, const std::string& name,
       break;
     }
   }
-  checkSum(path, name, ModelArchive::entryChecksum(name, e), info.checksum);
+  checkSum(path, name, ModelArchive::entryChecksum(name, e, version), info.checksum);
   return e;
 }
 
@@ -208,7 +210,7 @@ void checkRoot(const std::string& path,
     fail(path, Kind::ChecksumMismatch,
          "file holds " + std::to_string(sorted_sums.size()) + " entries, its header says " +
              std::to_string(file.entry_count) + " (entries missing or added)");
-  if (rootChecksumOf(sorted_sums) != file.root_checksum)
+  if (rootChecksumOf(sorted_sums, file.version) != file.root_checksum)
     fail(path, Kind::ChecksumMismatch,
          "root checksum mismatch (entries renamed, missing or altered)");
 }
@@ -225,6 +227,7 @@ void throwUnreadable(const std::string& path, const H5::Exception& e) {
 
 struct ArchiveReader::File {
   H5::H5File file;
+  int version;  ///< the file's format version (its checksum)
 };
 
 ArchiveReader::ArchiveReader(const std::string& path) : path_(path) {
@@ -233,7 +236,7 @@ ArchiveReader::ArchiveReader(const std::string& path) : path_(path) {
   std::unique_ptr<File> file;  // destroyed under the lock
   try {
     detail::OpenedArchive opened = detail::openArchive(path);
-    detail::visitDatasets(opened.file.openGroup("/"), "", path,
+    detail::visitDatasets(opened.file.openGroup("/"), "", path, opened.version,
                           [&](const H5::DataSet&, const std::string& name, const EntryInfo& info) {
                             entries_.emplace(name, info);
                           });
@@ -243,7 +246,7 @@ ArchiveReader::ArchiveReader(const std::string& path) : path_(path) {
     sums.reserve(entries_.size());
     for (const auto& [name, info] : entries_) sums.emplace_back(name, info.checksum);
     detail::checkRoot(path, sums, opened);
-    file = std::make_unique<File>(File{opened.file});
+    file = std::make_unique<File>(File{opened.file, opened.version});
   } catch (const H5::Exception& e) {
     detail::throwUnreadable(path, e);
   }
@@ -297,17 +300,20 @@ const ArchiveReader::EntryInfo& ArchiveReader::matrixInfo(const std::string& nam
 ModelArchive ArchiveReader::read(const std::vector<std::string>& names) const {
   ModelArchive out;
   out.source_ = path_;
+  out.version_ = file_->version;
   for (const auto& name : names) info(name);  // MissingEntry before any read
   std::lock_guard<std::mutex> lock(detail::hdf5Mutex());
   try {
     for (const auto& name : names)
       out.entries_[name] =
-          detail::readEntry(file_->file.openDataSet(name), name, info(name), path_);
+          detail::readEntry(file_->file.openDataSet(name), name, info(name), path_, file_->version);
   } catch (const H5::Exception& e) {
     detail::throwUnreadable(path_, e);
   }
   return out;
 }
+
+int ArchiveReader::formatVersion() const { return file_->version; }
 
 void ArchiveReader::readMatrix(const std::string& name, float* out, long rows, long cols) const {
   if (rows < 0 || cols < 0)
@@ -323,9 +329,9 @@ void ArchiveReader::readMatrix(const std::string& name, float* out, long rows, l
       detail::throwUnreadable(path_, ex);
     }
   }
-  checkSum(path_, name,
-           ModelArchive::fnv1a64(out, bytes, detail::entryChecksumPrefix(name, e.kind, e.shape)),
-           e.checksum);
+  detail::ArchiveHash h = detail::entryChecksumPrefix(name, e.kind, e.shape, file_->version);
+  h.update(out, bytes);
+  checkSum(path_, name, h.digest(), e.checksum);
 }
 
 }  // namespace kdes::io

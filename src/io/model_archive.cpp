@@ -4,6 +4,7 @@
 
 #include <H5Cpp.h>
 #include <fcntl.h>
+#include <xxhash.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -26,8 +27,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using Kind = ModelFileError::Kind;
-
-void hashU64(std::uint64_t v, std::uint64_t& h) { h = ModelArchive::fnv1a64(&v, sizeof v, h); }
 
 bool validComponent(const std::string& c) {
   if (c.empty() || c == "." || c == "..") return false;
@@ -185,33 +184,62 @@ void writeEntry(H5::Group& parent, const std::string& leaf, const std::string& n
     }
   }
   writeStringAttr(ds, "kind", ModelArchive::kindName(e.kind));
-  writeScalarAttr(ds, "fnv1a64", H5::PredType::STD_U64LE, H5::PredType::NATIVE_UINT64,
-                  ModelArchive::entryChecksum(name, e));
+  writeScalarAttr(ds, ModelArchive::checksumAttribute(ModelArchive::kFormatVersion), H5::PredType::STD_U64LE,
+                  H5::PredType::NATIVE_UINT64, ModelArchive::entryChecksum(name, e));
 }
 
 
-std::uint64_t entryChecksumPrefix(const std::string& name, ModelArchive::EntryKind kind,
-                                  const std::vector<std::uint64_t>& shape) {
-  std::uint64_t h = ModelArchive::fnv1a64(name.data(), name.size());
-  const char zero = 0;
-  h = ModelArchive::fnv1a64(&zero, 1, h);
-  const std::string k = ModelArchive::kindName(kind);
-  h = ModelArchive::fnv1a64(k.data(), k.size(), h);
-  h = ModelArchive::fnv1a64(&zero, 1, h);
-  for (auto d : shape) hashU64(d, h);
-  return h;
-}
-
-std::uint64_t rootChecksumOf(const std::vector<std::pair<std::string, std::uint64_t>>& sorted) {
-  std::uint64_t h =
-      ModelArchive::fnv1a64(ModelArchive::kFormatName, std::strlen(ModelArchive::kFormatName));
-  for (const auto& [name, sum] : sorted) {
-    h = ModelArchive::fnv1a64(name.data(), name.size(), h);
-    const char zero = 0;
-    h = ModelArchive::fnv1a64(&zero, 1, h);
-    hashU64(sum, h);
+ArchiveHash::ArchiveHash(int format_version) : version_(format_version) {
+  if (format_version == 2) {
+    XXH3_state_t* st = XXH3_createState();
+    if (!st || XXH3_64bits_reset(st) == XXH_ERROR) {
+      XXH3_freeState(st);
+      throw std::bad_alloc();
+    }
+    xxh_ = st;
+  } else if (format_version != 1) {
+    throw std::invalid_argument("model file format version " + std::to_string(format_version) + " has no checksum here");
   }
+}
+ArchiveHash::~ArchiveHash() { XXH3_freeState(static_cast<XXH3_state_t*>(xxh_)); }
+ArchiveHash::ArchiveHash(ArchiveHash&& other) noexcept
+    : version_(other.version_), fnv_(other.fnv_), xxh_(other.xxh_) {
+  other.xxh_ = nullptr;
+}
+void ArchiveHash::update(const void* data, std::size_t n) {
+  if (xxh_)
+    XXH3_64bits_update(static_cast<XXH3_state_t*>(xxh_), data, n);
+  else
+    fnv_ = ModelArchive::fnv1a64(data, n, fnv_);
+}
+std::uint64_t ArchiveHash::digest() const {
+  return xxh_ ? XXH3_64bits_digest(static_cast<const XXH3_state_t*>(xxh_)) : fnv_;
+}
+
+ArchiveHash entryChecksumPrefix(const std::string& name, ModelArchive::EntryKind kind,
+                                const std::vector<std::uint64_t>& shape, int format_version) {
+  ArchiveHash h(format_version);
+  const char zero = 0;
+  h.update(name.data(), name.size());
+  h.update(&zero, 1);
+  const std::string k = ModelArchive::kindName(kind);
+  h.update(k.data(), k.size());
+  h.update(&zero, 1);
+  for (auto d : shape) h.updateU64(d);
   return h;
+}
+
+std::uint64_t rootChecksumOf(const std::vector<std::pair<std::string, std::uint64_t>>& sorted,
+                             int format_version) {
+  ArchiveHash h(format_version);
+  h.update(ModelArchive::kFormatName, std::strlen(ModelArchive::kFormatName));
+  for (const auto& [name, sum] : sorted) {
+    h.update(name.data(), name.size());
+    const char zero = 0;
+    h.update(&zero, 1);
+    h.updateU64(sum);
+  }
+  return h.digest();
 }
 
 void checkKind(const std::string& source, const std::string& name, ModelArchive::EntryKind actual,
@@ -332,25 +360,40 @@ std::uint64_t ModelArchive::fnv1a64(const void* data, std::size_t n, std::uint64
   return hash;
 }
 
-std::uint64_t ModelArchive::entryChecksum(const std::string& name, const Entry& e) {
-  const std::uint64_t h = entryChecksumPrefix(name, e.kind, e.shape);
+const char* ModelArchive::checksumAttribute(int format_version) {
+  switch (format_version) {
+    case 1:
+      return "fnv1a64";
+    case 2:
+      return "xxh3_64";
+    default:
+      throw std::invalid_argument("model file format version " + std::to_string(format_version) + " is unknown");
+  }
+}
+
+std::uint64_t ModelArchive::entryChecksum(const std::string& name, const Entry& e, int format_version) {
+  ArchiveHash h = entryChecksumPrefix(name, e.kind, e.shape, format_version);
   switch (e.kind) {
     case EntryKind::MatrixF32:
-      return fnv1a64(e.f32.data(), e.f32.size() * sizeof(float), h);
+      h.update(e.f32.data(), e.f32.size() * sizeof(float));
+      break;
     case EntryKind::MatrixF64:
-      return fnv1a64(e.f64.data(), e.f64.size() * sizeof(double), h);
+      h.update(e.f64.data(), e.f64.size() * sizeof(double));
+      break;
     case EntryKind::VectorI32:
-      return fnv1a64(e.i32.data(), e.i32.size() * sizeof(std::int32_t), h);
+      h.update(e.i32.data(), e.i32.size() * sizeof(std::int32_t));
+      break;
     default:
-      return fnv1a64(e.text.data(), e.text.size(), h);
+      h.update(e.text.data(), e.text.size());
   }
+  return h.digest();
 }
 
 std::uint64_t ModelArchive::rootChecksum() const {
   std::vector<std::pair<std::string, std::uint64_t>> sums;
   sums.reserve(entries_.size());
   for (const auto& [name, e] : entries_) sums.emplace_back(name, entryChecksum(name, e));
-  return rootChecksumOf(sums);
+  return rootChecksumOf(sums, kFormatVersion);
 }
 
 void ModelArchive::fail(Kind kind, const std::string& problem) const {
@@ -593,12 +636,13 @@ ModelArchive ModelArchive::load(const std::string& path) {
   silenceHdf5();
   try {
     const OpenedArchive opened = openArchive(path);
+    archive.version_ = opened.version;
     // Each entry is read and checked as it is met, so a bad entry is named before the
     // root checksum (over the verified entry checksums) is compared.
     std::vector<std::pair<std::string, std::uint64_t>> sums;
-    visitDatasets(opened.file.openGroup("/"), "", path,
+    visitDatasets(opened.file.openGroup("/"), "", path, opened.version,
                   [&](const H5::DataSet& ds, const std::string& name, const ArchiveReader::EntryInfo& info) {
-                    archive.entries_[name] = readEntry(ds, name, info, path);
+                    archive.entries_[name] = readEntry(ds, name, info, path, opened.version);
                     sums.emplace_back(name, info.checksum);
                   });
     std::sort(sums.begin(), sums.end());

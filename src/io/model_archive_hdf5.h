@@ -59,17 +59,40 @@ void writeRootAttributes(H5::Group& root, std::uint64_t entry_count, std::uint64
 /// the parent group of its dataset.
 H5::Group parentGroup(H5::Group& root, const std::string& name,
                       std::map<std::string, H5::Group>& groups, const H5::PropList& gcpl);
-/// Creates and writes the dataset of one in-memory entry with its "kind" and "fnv1a64"
-/// attributes (the checksum of `e`).
+/// Creates and writes the dataset of one in-memory entry with its "kind" and checksum
+/// attributes (the checksum of `e` in the format version written, kFormatVersion).
 void writeEntry(H5::Group& parent, const std::string& leaf, const std::string& name,
                 const ModelArchive::Entry& e, const H5::DSetCreatPropList& dcpl);
 
-/// FNV-1a 64 of the part of an entry's checksum before its payload: the name, a 0 byte,
-/// the kind name, a 0 byte, each dimension as uint64 little-endian (docs/model_file.md).
-std::uint64_t entryChecksumPrefix(const std::string& name, ModelArchive::EntryKind kind,
-                                  const std::vector<std::uint64_t>& shape);
+/// The checksum of one format version, fed in pieces: FNV-1a 64 (version 1) or XXH3-64
+/// with seed 0 (version 2). Either hashes the concatenation of the pieces, so any split of
+/// the bytes (whole payload, row blocks) gives the same digest.
+class ArchiveHash {
+ public:
+  explicit ArchiveHash(int format_version);
+  ~ArchiveHash();
+  ArchiveHash(ArchiveHash&& other) noexcept;
+  ArchiveHash& operator=(ArchiveHash&&) = delete;
+  ArchiveHash(const ArchiveHash&) = delete;
+  ArchiveHash& operator=(const ArchiveHash&) = delete;
+  void update(const void* data, std::size_t n);
+  void updateU64(std::uint64_t v) { update(&v, sizeof v); }  ///< little-endian (static_assert)
+  std::uint64_t digest() const;
+
+ private:
+  int version_;
+  std::uint64_t fnv_ = 0xcbf29ce484222325ULL;
+  void* xxh_ = nullptr;  ///< XXH3_state_t* (xxhash.h stays out of this header)
+};
+
+/// The part of an entry's checksum before its payload, fed into a hash of
+/// `format_version`: the name, a 0 byte, the kind name, a 0 byte, each dimension as
+/// uint64 little-endian (docs/model_file.md). Feed the payload bytes, then digest().
+ArchiveHash entryChecksumPrefix(const std::string& name, ModelArchive::EntryKind kind,
+                                const std::vector<std::uint64_t>& shape, int format_version);
 /// The root checksum over (name, entry checksum) pairs in byte-wise sorted name order.
-std::uint64_t rootChecksumOf(const std::vector<std::pair<std::string, std::uint64_t>>& sorted);
+std::uint64_t rootChecksumOf(const std::vector<std::pair<std::string, std::uint64_t>>& sorted,
+                             int format_version);
 
 // ---- Reading (archive_reader.cpp), shared by ModelArchive::load and ArchiveReader ----
 // The caller holds hdf5Mutex() and turns an H5::Exception into throwUnreadable().
@@ -77,23 +100,25 @@ std::uint64_t rootChecksumOf(const std::vector<std::pair<std::string, std::uint6
 /// An archive file opened for reading, its root attributes checked.
 struct OpenedArchive {
   H5::H5File file;
+  int version = ModelArchive::kFormatVersion;  ///< the file's format_version
   std::uint64_t root_checksum = 0;
   std::uint64_t entry_count = 0;
 };
 /// The file exists and is a regular file (Io), has the HDF5 signature (NotModelFile),
-/// opens, and its root says format kdes-model (WrongFormat), version kFormatVersion
-/// (WrongVersion) and has 'checksum' and 'entry_count' (WrongFormat).
+/// opens, and its root says format kdes-model (WrongFormat), a version from
+/// kMinFormatVersion to kFormatVersion (WrongVersion) and has 'checksum' and 'entry_count' (WrongFormat).
 OpenedArchive openArchive(const std::string& path);
 using DatasetVisitor = std::function<void(const H5::DataSet& ds, const std::string& name,
                                           const ArchiveReader::EntryInfo& info)>;
 /// Every dataset below `group` (entry names `prefix` + ...), in HDF5's order: its kind and
-/// fnv1a64 attributes, type and rank are checked (WrongFormat), then `visit` is called.
-void visitDatasets(const H5::Group& group, const std::string& prefix, const std::string& path,
+/// checksum attributes (of format `version`), type and rank are checked (WrongFormat),
+/// then `visit` is called.
+void visitDatasets(const H5::Group& group, const std::string& prefix, const std::string& path, int version,
                    const DatasetVisitor& visit);
 /// Reads the payload of the dataset described by `info` and checks it against
-/// info.checksum (ChecksumMismatch naming the entry).
+/// info.checksum, a hash of format `version` (ChecksumMismatch naming the entry).
 ModelArchive::Entry readEntry(const H5::DataSet& ds, const std::string& name,
-                              const ArchiveReader::EntryInfo& info, const std::string& path);
+                              const ArchiveReader::EntryInfo& info, const std::string& path, int version);
 /// entry_count against the number of entries, then the root checksum of the (name, entry
 /// checksum) pairs in byte-wise sorted name order (ChecksumMismatch).
 void checkRoot(const std::string& path,

@@ -13,7 +13,7 @@
 //      while closing cannot fail either.
 //   3. The groups and datasets in sorted name order, exactly as ModelArchive::save creates
 //      them (root attributes first, then per dataset: create, allocate, "kind",
-//      "fnv1a64"); the storage of a streamed matrix is allocated by writing its first value
+//      checksum); the storage of a streamed matrix is allocated by writing its first value
 //      (contiguous layout, no fill value written), so the file's layout is that of an
 //      in-memory save of the same content.
 // Bound: the exact raw bytes of every entry + 64 KiB + 16 KiB per entry and group for
@@ -369,8 +369,8 @@ void ModelArchiveWriter::open() {
           s.ds.write(&zero, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(2, one), fspace);
         }
         writeStringAttr(s.ds, "kind", ModelArchive::kindName(s.kind));
-        writeScalarAttr(s.ds, "fnv1a64", H5::PredType::STD_U64LE, H5::PredType::NATIVE_UINT64,
-                        std::uint64_t{0});
+        writeScalarAttr(s.ds, ModelArchive::checksumAttribute(ModelArchive::kFormatVersion),
+                        H5::PredType::STD_U64LE, H5::PredType::NATIVE_UINT64, std::uint64_t{0});
       }
       // Everything is allocated now: HDF5's end of allocation must be inside the reservation.
       haddr_t eoa = 0;
@@ -423,7 +423,7 @@ void ModelArchiveWriter::commit() {
       // Checksums of the streamed matrices: read back in row order, in blocks.
       std::vector<char> buf;
       for (auto& [name, s] : m.streamed) {
-        std::uint64_t h = entryChecksumPrefix(name, s.kind, {s.rows, s.cols});
+        ArchiveHash h = entryChecksumPrefix(name, s.kind, {s.rows, s.cols}, ModelArchive::kFormatVersion);
         const std::uint64_t row_bytes = s.cols * elementSize(s.kind);
         if (row_bytes > 0 && s.rows > 0) {
           const std::uint64_t block = std::max<std::uint64_t>(1, kReadBlockBytes / row_bytes);
@@ -435,15 +435,16 @@ void ModelArchiveWriter::commit() {
             H5::DataSpace fspace = s.ds.getSpace();
             fspace.selectHyperslab(H5S_SELECT_SET, n, start);
             s.ds.read(buf.data(), type, H5::DataSpace(2, n), fspace);
-            h = ModelArchive::fnv1a64(buf.data(), static_cast<std::size_t>(n[0] * row_bytes), h);
+            h.update(buf.data(), static_cast<std::size_t>(n[0] * row_bytes));
           }
         }
-        m.sums[name] = h;
-        H5::Attribute a = s.ds.openAttribute("fnv1a64");
-        a.write(H5::PredType::NATIVE_UINT64, &h);
+        const std::uint64_t sum = h.digest();
+        m.sums[name] = sum;
+        H5::Attribute a = s.ds.openAttribute(ModelArchive::checksumAttribute(ModelArchive::kFormatVersion));
+        a.write(H5::PredType::NATIVE_UINT64, &sum);
       }
       std::vector<std::pair<std::string, std::uint64_t>> sorted(m.sums.begin(), m.sums.end());
-      const std::uint64_t root_sum = rootChecksumOf(sorted);
+      const std::uint64_t root_sum = rootChecksumOf(sorted, ModelArchive::kFormatVersion);
       m.root.openAttribute("checksum").write(H5::PredType::NATIVE_UINT64, &root_sum);
       for (auto& [n, s] : m.streamed) s.ds = H5::DataSet();
       m.groups.clear();

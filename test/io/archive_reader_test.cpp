@@ -135,7 +135,7 @@ TEST_F(ArchiveReaderTest, FlippedByteInAReadEntryIsAChecksumMismatchNamingTheFil
 TEST_F(ArchiveReaderTest, ChangedStoredChecksumFailsTheRootChecksum) {
   {
     H5::H5File f(path.string(), H5F_ACC_RDWR);
-    H5::Attribute attr = f.openDataSet("features/b").openAttribute("fnv1a64");
+    H5::Attribute attr = f.openDataSet("features/b").openAttribute(ModelArchive::checksumAttribute(ModelArchive::kFormatVersion));
     std::uint64_t sum = 0;
     attr.read(H5::PredType::NATIVE_UINT64, &sum);
     sum ^= 1;
@@ -177,7 +177,7 @@ TEST_F(ArchiveReaderTest, AddedOrRemovedEntryFailsTheRootChecksumEvenWithTheCoun
     ds.write("x", fixed(1));
     ds.createAttribute("kind", fixed(6), H5::DataSpace(H5S_SCALAR)).write(fixed(6), "string");
     const std::uint64_t sum = ModelArchive::entryChecksum("extra", e);
-    ds.createAttribute("fnv1a64", H5::PredType::STD_U64LE, H5::DataSpace(H5S_SCALAR))
+    ds.createAttribute(ModelArchive::checksumAttribute(ModelArchive::kFormatVersion), H5::PredType::STD_U64LE, H5::DataSpace(H5S_SCALAR))
         .write(H5::PredType::NATIVE_UINT64, &sum);
     setCount(f, +1);
   }

@@ -303,7 +303,13 @@ TEST(ModelArchive, OtherVersionFails) {
   }
   std::string msg;
   EXPECT_EQ(loadKind(path, &msg), ModelFileError::Kind::WrongVersion) << msg;
-  EXPECT_NE(msg.find("version 2"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("version " + std::to_string(ModelArchive::kFormatVersion + 1)), std::string::npos) << msg;
+  {  // below the oldest version this build reads
+    H5::H5File f(path.string(), H5F_ACC_RDWR);
+    const std::int32_t v = ModelArchive::kMinFormatVersion - 1;
+    f.openGroup("/").openAttribute("format_version").write(H5::PredType::NATIVE_INT32, &v);
+  }
+  EXPECT_EQ(loadKind(path, &msg), ModelFileError::Kind::WrongVersion) << msg;
 }
 
 TEST(ModelArchive, OtherFormatFails) {

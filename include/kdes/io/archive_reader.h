@@ -4,7 +4,7 @@
 //
 // Opening validates what ModelArchive::load validates without reading any payload: the
 // file, format and version; every dataset's kind, type and rank; entry_count; and the
-// root checksum, computed from the entry checksums stored in the datasets' "fnv1a64"
+// root checksum, computed from the entry checksums stored in the datasets' checksum
 // attributes. Each entry that is then read is hashed and compared with its stored
 // checksum, exactly as load() does. Together: every byte that is read is verified, and
 // any change to the set of entries, their names or their stored checksums fails the
@@ -29,7 +29,7 @@ class ArchiveReader {
   struct EntryInfo {
     ModelArchive::EntryKind kind = ModelArchive::EntryKind::String;
     std::vector<std::uint64_t> shape;  ///< {rows, cols}, {n} or {} as in ModelArchive::Entry
-    std::uint64_t checksum = 0;        ///< the stored "fnv1a64" attribute
+    std::uint64_t checksum = 0;        ///< the stored checksum attribute ("xxh3_64"; "fnv1a64" in version 1)
   };
 
   /// Opens and validates `path` (see above); throws ModelFileError.
@@ -41,6 +41,8 @@ class ArchiveReader {
   ArchiveReader& operator=(const ArchiveReader&) = delete;
 
   const std::string& path() const { return path_; }
+  /// The file's format version (ModelArchive::kMinFormatVersion..kFormatVersion).
+  int formatVersion() const;
   bool contains(const std::string& name) const { return entries_.count(name) != 0; }
   /// Entry names that start with `prefix` (all when empty), sorted.
   std::vector<std::string> names(const std::string& prefix = "") const;

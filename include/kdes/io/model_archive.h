@@ -8,9 +8,10 @@
 // each path component becomes an HDF5 group, the last one a dataset. The layout is
 // documented in docs/model_file.md so the file can be read from h5py or MATLAB.
 //
-// Integrity: every dataset carries the FNV-1a 64 hash of (path, kind, shape, payload
-// bytes); the root carries the hash over all entries in sorted path order plus the
-// entry count. load() recomputes both, so a flipped byte, a truncated file, a missing
+// Integrity: every dataset carries the hash of (path, kind, shape, payload bytes); the
+// root carries the hash over all entries in sorted path order plus the entry count. The
+// hash is XXH3-64 (attribute "xxh3_64") in format version 2, the version written;
+// version 1 files (FNV-1a 64, attribute "fnv1a64") are still read. load() recomputes both, so a flipped byte, a truncated file, a missing
 // or extra entry, another format or another version is a ModelFileError naming the
 // file and the problem, never a silent wrong answer.
 //
@@ -60,8 +61,13 @@ class ModelArchive {
   /// Value of the root attribute "format".
   static constexpr const char* kFormatName = "kdes-model";
   /// Value of the root attribute "format_version" written by this build; load() accepts
-  /// exactly this version (bump it when the layout changes incompatibly).
-  static constexpr int kFormatVersion = 1;
+  /// kMinFormatVersion..kFormatVersion (bump it when the layout changes incompatibly).
+  /// Version 2: XXH3-64 checksums; version 1: FNV-1a 64 (same layout otherwise).
+  static constexpr int kFormatVersion = 2;
+  static constexpr int kMinFormatVersion = 1;
+  /// Name of the per-dataset checksum attribute of a format version ("fnv1a64" for 1,
+  /// "xxh3_64" for 2); throws std::invalid_argument for a version this build does not know.
+  static const char* checksumAttribute(int format_version);
 
   enum class EntryKind { MatrixF32, MatrixF64, VectorI32, String, Json };
   /// "matrix_f32", "matrix_f64", "vector_i32", "string", "json": the dataset attribute "kind".
@@ -115,6 +121,9 @@ class ModelArchive {
 
   /// Where this archive was loaded from ("<in-memory archive>" otherwise); used in errors.
   const std::string& source() const { return source_; }
+  /// The format version of the file it was loaded from (kFormatVersion otherwise); save()
+  /// always writes kFormatVersion.
+  int formatVersion() const { return version_; }
 
   /// FNV-1a 64 of a byte range continuing from `hash` (offset basis by default).
   static std::uint64_t fnv1a64(const void* data, std::size_t n,
@@ -130,8 +139,10 @@ class ModelArchive {
     std::vector<std::int32_t> i32;
     std::string text;
   };
-  /// Hash of one entry as documented in docs/model_file.md.
-  static std::uint64_t entryChecksum(const std::string& name, const Entry& e);
+  /// Hash of one entry as documented in docs/model_file.md, with the hash of
+  /// `format_version` (default: the version this build writes).
+  static std::uint64_t entryChecksum(const std::string& name, const Entry& e,
+                                     int format_version = kFormatVersion);
   /// The entry `name` as a matrix of `kind`, its shape checked against rows/cols (< 0: any).
   const Entry& matrixEntry(const std::string& name, EntryKind kind, long rows, long cols) const;
 
@@ -144,6 +155,7 @@ class ModelArchive {
 
   std::map<std::string, Entry> entries_;
   std::string source_ = "<in-memory archive>";
+  int version_ = kFormatVersion;
 };
 
 template <typename Matrix>
