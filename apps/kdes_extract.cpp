@@ -43,8 +43,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"skip", "fail"}))
       ->capture_default_str();
   app.add_option("--export", export_fmt, "also write the features in a text format")->check(CLI::IsMember({"libsvm"}));
-  app.add_option("--stage", stage, "codebooks: only learn the codebooks; features: require them; all: both")
-      ->check(CLI::IsMember({"all", "codebooks", "features"}))
+  app.add_option("--stage", stage,
+                 "codebooks: only learn the codebooks; features: require them; all: both; parts: features "
+                 "without the final merge; merge: only the merge (every frame must be in a part)")
+      ->check(CLI::IsMember({"all", "codebooks", "features", "parts", "merge"}))
       ->capture_default_str();
   app.add_option("--config", config_file, "JSON (or .yaml/.yml YAML) file of parameters (defaults: the reference package's)");
   app.add_option("--batch", batch, "frames per part file (the unit of resumption)")->check(CLI::PositiveNumber);
@@ -107,7 +109,7 @@ int main(int argc, char** argv) {
       codebooksMatch(a);
       books = pipeline::loadCodebooks(a, types, config);
       std::cerr << "codebooks: reusing " << codebook_path << "\n";
-    } else if (stage == "features") {
+    } else if (stage != "all") {
       err(codebook_path + ": no codebooks yet (run with --stage codebooks or all first, or pass --codebooks)");
       return app::kInputError;
     } else {
@@ -132,6 +134,8 @@ int main(int argc, char** argv) {
     eo.shard_count = shard_count;
     eo.fail_on_error = on_error == "fail";
     eo.batch_size = batch;
+    eo.describe = stage != "merge";
+    eo.merge = stage != "parts";
     eo.config = stored_config;
     eo.progress_tty = app::stderrIsTty();
     eo.log = log;
@@ -144,9 +148,15 @@ int main(int argc, char** argv) {
       err("stopped at the first bad frame (--on-error fail); completed frames are kept, rerun to resume");
       return app::kInputError;
     }
+    if (!sum.merged && stage == "merge") {
+      err(out + ": " + std::to_string(sum.missing) + " of " + std::to_string(sum.total) +
+          " frames are in no part yet (run the missing shards first); features.h5 not written");
+      return app::kInputError;
+    }
     if (!sum.merged) {
       std::cerr << "shard " << shard_index + 1 << "/" << shard_count
-                << " done; features.h5 is written by the run that completes the set\n";
+                << (stage == "parts" ? " done; run --stage merge once every shard is done\n"
+                                     : " done; features.h5 is written by the run that completes the set\n");
       return sum.failed ? app::kPartialFailure : app::kOk;
     }
     std::cout << sum.store_path << "\n";

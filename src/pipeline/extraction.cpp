@@ -1,8 +1,13 @@
 #include "kdes/pipeline/extraction.h"
 
+#include <fcntl.h>
 #include <omp.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -26,6 +31,88 @@ std::string formatSeconds(double s) {
   else if (s < 3600) std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
   else std::snprintf(buf, sizeof buf, "%dh%02dm", static_cast<int>(s) / 3600, (static_cast<int>(s) % 3600) / 60);
   return buf;
+}
+
+/// The shard (0-based, of `count`) a part file or a part's temporary belongs to: its name
+/// starts with the dataset position of its first frame ("part-0000042-0032.h5",
+/// ".part-0000042-0032.h5.tmp.XXXXXX"), and shard i takes the positions equal to i modulo
+/// count. -1 when the name has no position.
+int partShard(const std::string& name, int count) {
+  const std::size_t at = name.find("part-");
+  if (at == std::string::npos) return -1;
+  std::size_t k = at + 5;
+  long pos = 0;
+  int digits = 0;
+  for (; k < name.size() && name[k] >= '0' && name[k] <= '9' && digits < 12; ++k, ++digits) pos = pos * 10 + (name[k] - '0');
+  if (digits == 0 || k >= name.size() || name[k] != '-') return -1;
+  return static_cast<int>(pos % count);
+}
+
+/// The merge lock: an exclusive open-file-description lock (fcntl F_OFD_SETLKW, waits) on
+/// <out>/parts/.merge.lock, held while a run lists the parts and writes features.h5, so two
+/// shards finishing at the same moment merge one after the other. Released when the
+/// object goes away (or the process dies). Where the file system has no locks (ENOLCK,
+/// e.g. NFS without lockd), the merge goes on unlocked, which is still correct: every
+/// merge writes the same store to a temporary and renames it into place.
+class MergeLock {
+ public:
+  MergeLock(const fs::path& path, const std::function<void(const std::string&)>& log) {
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) {
+      log("warning: " + path.string() + ": cannot open the merge lock (" + std::strerror(errno) +
+          "); merging without it");
+      return;
+    }
+    struct flock l {};
+    l.l_type = F_WRLCK;
+    l.l_whence = SEEK_SET;
+#ifdef F_OFD_SETLKW
+    const int cmd = F_OFD_SETLKW;
+#else
+    const int cmd = F_SETLKW;
+#endif
+    int rc;
+    while ((rc = ::fcntl(fd_, cmd, &l)) != 0 && errno == EINTR) {
+    }
+    if (rc != 0) {
+      log("warning: " + path.string() + ": cannot lock (" + std::strerror(errno) + "); merging without the lock");
+      ::close(fd_);
+      fd_ = -1;
+    }
+  }
+  ~MergeLock() {
+    if (fd_ >= 0) ::close(fd_);  // closing the last descriptor of the description releases the lock
+  }
+  MergeLock(const MergeLock&) = delete;
+  MergeLock& operator=(const MergeLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+/// What identifies one version of a file: device, inode, size, modification time (ns).
+/// All zero when the file does not exist.
+struct FileVersion {
+  dev_t dev = 0;
+  ino_t ino = 0;
+  off_t size = 0;
+  long long mtime_ns = 0;
+  bool exists = false;
+  bool operator==(const FileVersion& o) const {
+    return exists == o.exists && dev == o.dev && ino == o.ino && size == o.size && mtime_ns == o.mtime_ns;
+  }
+};
+
+FileVersion fileVersion(const fs::path& p) {
+  FileVersion v;
+  struct stat st {};
+  if (::stat(p.c_str(), &st) != 0) return v;
+  v.exists = true;
+  v.dev = st.st_dev;
+  v.ino = st.st_ino;
+  v.size = st.st_size;
+  v.mtime_ns = static_cast<long long>(st.st_mtim.tv_sec) * 1000000000LL + st.st_mtim.tv_nsec;
+  return v;
 }
 
 }  // namespace
@@ -69,14 +156,21 @@ ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn
   }
 
   // Remove temporaries of killed runs (a merge killed while writing leaves a hidden
-  // .features.h5.tmp.XXXXXX as big as the store); collect finished frames from complete parts.
+  // .features.h5.tmp.XXXXXX as big as the store; a live shard's merge holds a lock on its
+  // own, which is kept); collect finished frames from complete parts.
   io::ModelArchiveWriter::removeStaleTemporaries((out / "features.h5").string());
+  // The store as this run found it: if another shard writes it while this one works, this
+  // run does not merge again (see the merge below).
+  const FileVersion store_at_start = fileVersion(out / "features.h5");
   std::set<std::string> done;
   std::vector<fs::path> part_files;
   for (const auto& e : fs::directory_iterator(parts)) {
     const std::string name = e.path().filename().string();
     if (name.rfind(".part-", 0) == 0) {
-      fs::remove(e.path(), ec);
+      // A part's temporary: a killed write of THIS shard (a requeued task's earlier run),
+      // removed; another shard's may be in flight right now (shards start at different
+      // times and share the folder), so it is left to that shard.
+      if (partShard(name, opt.shard_count) == opt.shard_index) fs::remove(e.path(), ec);
       continue;
     }
     if (name.rfind("part-", 0) != 0 || e.path().extension() != ".h5") continue;
@@ -105,7 +199,7 @@ ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn
     if (i % opt.shard_count != opt.shard_index) continue;
     ++sum.in_shard;
     if (done.count(dataset.entries()[i].id.name())) ++sum.already_done;
-    else todo.push_back(i);
+    else if (opt.describe) todo.push_back(i);
   }
   if (sum.already_done > 0)
     log("resuming: " + std::to_string(sum.already_done) + " of " + std::to_string(sum.in_shard) +
@@ -165,6 +259,7 @@ ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn
     log(line);
   }
   sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!opt.merge) return sum;
 
   // Merge when every frame of the dataset is in some part, streaming: features.h5 is
   // written by io::ModelArchiveWriter row block by row block, so the merge holds one part
@@ -174,6 +269,13 @@ ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn
   // (natural frame order, the first of duplicate frames kept), so the store is the one
   // the in-memory merge (append + sortFrames + save) wrote, value for value. Pass 2
   // loads each part again and writes its columns into their final rows.
+  //
+  // Under the merge lock: two shards that finish at the same moment take turns, and the
+  // second (which then also sees every part) finds the store the first wrote since it
+  // started, holding exactly the frames and failures of the parts, and does not write it
+  // again. A run that found the store already there at its start (a rerun of a finished
+  // folder) merges again, as before.
+  const MergeLock merge_lock(parts / ".merge.lock", log);
   std::vector<fs::path> part_paths;
   for (const auto& e : fs::directory_iterator(parts)) {
     const std::string name = e.path().filename().string();
@@ -205,8 +307,8 @@ ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn
     if (!same)
       throw std::runtime_error(part_paths[i].string() + ": its descriptors differ from the other parts' (cannot merge)");
   }
-  for (const auto& entry : dataset.entries())
-    if (!present.count(entry.id.name())) return sum;  // other shards (or a stopped run) pending
+  for (const auto& entry : dataset.entries()) sum.missing += !present.count(entry.id.name());
+  if (sum.missing > 0) return sum;  // other shards (or a stopped run) pending
   const std::vector<int> order = index.sortedOrder();
   std::vector<long> final_row(index.frames.size(), -1);  // -1: a duplicate, dropped
   for (std::size_t k = 0; k < order.size(); ++k) final_row[static_cast<std::size_t>(order[k])] = static_cast<long>(k);
@@ -215,6 +317,21 @@ ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn
 
   sum.store_path = (out / "features.h5").string();
   sum.failed_total = static_cast<int>(index.failed_frames.size());
+  if (const FileVersion now = fileVersion(out / "features.h5"); now.exists && !(now == store_at_start)) {
+    bool same = false;
+    try {
+      const FeatureStoreReader reader(sum.store_path);
+      const FeatureStore& m = reader.metadata();
+      same = m.config == opt.config && m.frames == index.frames && m.failed_frames == index.failed_frames;
+    } catch (const std::exception&) {
+      same = false;  // unreadable: written again below
+    }
+    if (same) {
+      log("merge: " + sum.store_path + " was written by another shard while this one ran; it holds every frame");
+      sum.merged = true;
+      return sum;
+    }
+  }
   io::ModelArchiveWriter writer(sum.store_path);
   {
     io::ModelArchive metadata;
@@ -251,6 +368,7 @@ ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn
   }
   writer.commit();
   sum.merged = true;
+  sum.wrote_store = true;
   return sum;
 }
 

@@ -1,7 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <condition_variable>
 #include <fstream>
+#include <mutex>
 #include <opencv2/imgcodecs.hpp>
+#include <thread>
 
 #include "kdes/features/cloud_grid.h"
 #include "kdes/io/model_archive.h"
@@ -123,6 +127,91 @@ TEST(Extraction, ShardsMergeToTheSameStoreAsOneRunAndThreadsDoNotMatter) {
   const auto last = runExtraction(ds, fakeFeatures, o);
   ASSERT_TRUE(last.merged);
   expectSameStore(single, FeatureStore::load(last.store_path));
+}
+
+// Hidden files (temporaries) left in a folder.
+std::vector<std::string> hiddenFiles(const fs::path& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename().string()[0] == '.' && e.path().filename() != ".merge.lock") out.push_back(e.path().string());
+  return out;
+}
+
+// The race of two shards finishing at the same moment: both write their last part, wait
+// for each other (a barrier in the after-part hook), then list the parts and merge at
+// once. Both must see every part; one writes features.h5 (under the merge lock) and the
+// other finds it written, and the store is byte-identical to a single run's.
+TEST(Extraction, TwoShardsFinishingTogetherBothSeeEveryPartAndWriteOneStore) {
+  kdes::test::TempDir tmp;
+  writeDataset(tmp.path() / "data", 4);  // 16 frames: 8 per shard, parts of 3 + 3 + 2
+  const auto ds = kdes::io::Dataset::scan((tmp.path() / "data").string());
+  auto one = options(tmp.path() / "one");
+  one.threads = 1;
+  const auto single = kdes::test::readFileBytes(runExtraction(ds, fakeFeatures, one).store_path);
+  ASSERT_FALSE(single.empty());
+  for (int round = 0; round < 4; ++round) {
+    const fs::path out = tmp.path() / ("race" + std::to_string(round));
+    std::mutex mu;
+    std::condition_variable cv;
+    int arrived = 0;
+    bool timed_out = false;
+    ExtractionSummary sums[2];
+    std::string errors[2];
+    auto shard = [&](int i) {
+      auto o = options(out);
+      o.threads = 1;
+      o.shard_count = 2;
+      o.shard_index = i;
+      o.after_part = [&](int done) {
+        if (done < 8) return;
+        std::unique_lock<std::mutex> lk(mu);
+        ++arrived;
+        cv.notify_all();
+        if (!cv.wait_for(lk, std::chrono::seconds(20), [&] { return arrived == 2; })) timed_out = true;
+      };
+      try {
+        sums[i] = runExtraction(ds, fakeFeatures, o);
+      } catch (const std::exception& e) {
+        errors[i] = e.what();
+      }
+    };
+    std::thread a(shard, 0), b(shard, 1);
+    a.join();
+    b.join();
+    ASSERT_FALSE(timed_out);
+    ASSERT_EQ(errors[0], "");
+    ASSERT_EQ(errors[1], "");
+    EXPECT_TRUE(sums[0].merged) << "round " << round;  // each saw every part
+    EXPECT_TRUE(sums[1].merged) << "round " << round;
+    EXPECT_EQ(sums[0].wrote_store + sums[1].wrote_store, 1) << "round " << round << ": the store was written twice";
+    EXPECT_EQ(kdes::test::readFileBytes(out / "features.h5"), single) << "round " << round;
+    EXPECT_EQ(hiddenFiles(out), std::vector<std::string>{});
+    EXPECT_EQ(hiddenFiles(out / "parts"), std::vector<std::string>{});
+  }
+}
+
+// A shard starting while another writes a part must not delete that part's temporary
+// (it would make the other shard's rename fail): a shard removes only its own.
+TEST(Extraction, AStartingShardLeavesAnotherShardsPartTemporaryAlone) {
+  kdes::test::TempDir tmp;
+  writeDataset(tmp.path() / "data", 4);
+  const auto ds = kdes::io::Dataset::scan((tmp.path() / "data").string());
+  auto o = options(tmp.path() / "out");
+  o.shard_count = 2;
+  fs::create_directories(tmp.path() / "out/parts");
+  const fs::path theirs = tmp.path() / "out/parts/.part-0000001-0003.h5.tmp.Ab12Cd";  // position 1: shard 2/2
+  const fs::path mine = tmp.path() / "out/parts/.part-0000006-0003.h5.tmp.Ef34Gh";    // position 6: shard 1/2
+  std::ofstream(theirs) << "in flight";
+  std::ofstream(mine) << "killed";
+  o.shard_index = 0;
+  EXPECT_FALSE(runExtraction(ds, fakeFeatures, o).merged);
+  EXPECT_TRUE(fs::exists(theirs));
+  EXPECT_FALSE(fs::exists(mine));
+  o.shard_index = 1;
+  const auto last = runExtraction(ds, fakeFeatures, o);
+  EXPECT_TRUE(last.merged);
+  EXPECT_TRUE(last.wrote_store);
+  EXPECT_FALSE(fs::exists(theirs));
 }
 
 TEST(Extraction, BadFramesAreSkippedAndReportedOrStopTheRun) {

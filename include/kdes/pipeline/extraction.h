@@ -6,12 +6,16 @@
 //   <out>/parts/part-<first>-<count>.h5   completed batches (feature stores, atomic)
 //   <out>/features.h5                     the merged store, written once every frame of the
 //                                         dataset (all shards) is in a part
+//   <out>/parts/.merge.lock               the merge lock (empty; fcntl OFD lock)
 // Resuming: frames already in a part (described or failed) are not recomputed; a killed
 // run leaves only complete parts (and at most a hidden temporary file, removed on the
-// next start). Sharding: shard i of n takes the frames whose position in the sorted
-// dataset is i modulo n; any run that finds every frame in a part merges them. The merged
-// store is sorted by frame, so it is identical for any thread count, batch size,
-// interruption pattern or shard split.
+// next start of the same shard). Sharding: shard i of n takes the frames whose position
+// in the sorted dataset is i modulo n; any run that finds every frame in a part merges
+// them, under the merge lock: of shards finishing at the same moment one writes the
+// store and the others find it written (merged, !wrote_store). A starting shard removes
+// only its own parts' temporaries (the first frame's position in the name says whose),
+// never a part another shard is writing. The merged store is sorted by frame, so it is
+// identical for any thread count, batch size, interruption pattern or shard split.
 #include <Eigen/Core>
 #include <functional>
 #include <map>
@@ -34,6 +38,8 @@ struct ExtractionOptions {
   int shard_count = 1;
   bool fail_on_error = false;  ///< stop at the first bad frame (after saving completed frames)
   int batch_size = 32;       ///< frames per part file
+  bool describe = true;      ///< false: describe nothing, only merge (kdes_extract --stage merge)
+  bool merge = true;         ///< false: never merge (--stage parts: a separate step merges)
   nlohmann::json config = nlohmann::json::object();  ///< stored in every part and the final store
   /// Progress and messages (stderr by default); `progress_tty` redraws one line.
   std::function<void(const std::string&)> log;
@@ -49,8 +55,10 @@ struct ExtractionSummary {
   int computed = 0;         ///< described in this run
   int failed = 0;           ///< failed in this run (recorded with their reason)
   int failed_total = 0;     ///< failures recorded in the final store (when merged)
+  int missing = 0;          ///< frames of the dataset in no part yet (when a merge was tried)
   bool stopped_on_error = false;
-  bool merged = false;      ///< features.h5 written (every frame of every shard present)
+  bool merged = false;      ///< features.h5 complete (every frame of every shard present)
+  bool wrote_store = false; ///< written by this run (false: by another shard while this one ran)
   std::string store_path;
   double seconds = 0;
 };
