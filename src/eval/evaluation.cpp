@@ -134,6 +134,17 @@ EvaluationReport evaluate(const pipeline::FeatureStore& store, const EvaluationO
                       : parseProtocol(opt.protocol);
   rep.label = greedy ? opt.label : protocolLabel(p);
   rep.splits = makeSplits(store.frames, p, opt.splits);
+  if (opt.only_split != 0) {
+    if (greedy) throw std::invalid_argument("greedy selection needs every split at once (no single trial)");
+    const int n = static_cast<int>(rep.splits.size());
+    if (opt.only_split < 1 || opt.only_split > n)
+      throw std::invalid_argument("trial " + std::to_string(opt.only_split) + " does not exist: protocol " +
+                                  opt.protocol + " has " + std::to_string(n) + " split(s) here (1.." +
+                                  std::to_string(n) + ")");
+    rep.splits = {rep.splits[static_cast<std::size_t>(opt.only_split - 1)]};
+    rep.only_split = opt.only_split;
+    rep.split_count = n;
+  }
   std::vector<std::string> classes;
   for (const auto& f : store.frames) classes.push_back(labelOf(f, rep.label));
   std::sort(classes.begin(), classes.end(), io::naturalLess);
@@ -217,6 +228,9 @@ nlohmann::json toJson(const EvaluationReport& r) {
       j["greedy"].push_back({{"added", r.greedy_order[i]}, {"mean", r.greedy_accuracy[i].mean}, {"sd", r.greedy_accuracy[i].sd}});
   }
   j["failed_frames"] = r.failed_frames;
+  if (r.only_split != 0 && r.splits.size() == 1)
+    j["only_trial"] = {{"index", r.only_split}, {"of", r.split_count}, {"train", r.splits[0].train},
+                       {"test", r.splits[0].test}};
   return j;
 }
 

@@ -30,6 +30,10 @@ struct EvaluationOptions {
   /// (folds by video: train on the other videos, validate on one; e.g. instance-lso:
   /// video 1 -> 4 and 4 -> 1): the criterion for choosing settings without the test set.
   bool train_cv = false;
+  /// 1-based: evaluate only this split of the protocol's list (kdes_train --only-trial;
+  /// the splits are the same pure functions of the frames and the seed, so trial I alone
+  /// gives the numbers a full run gives for it). 0: every split. Not for greedy.
+  int only_split = 0;
   std::function<void(const std::string&)> log;
 };
 
@@ -62,6 +66,11 @@ struct EvaluationReport {
   std::vector<MeanSd> greedy_accuracy;
   std::vector<std::string> failed_frames;  ///< from the store, for the record
   double seconds = 0;
+  /// A one-split report (only_split): its 1-based index and the protocol's split count;
+  /// 0 for a report of every split. toJson then also records the split's frame lists
+  /// ("only_trial"), so mergeTrialReports (trial_merge.h) can rebuild the full report.
+  int only_split = 0;
+  int split_count = 0;
 };
 
 /// Throws std::invalid_argument when the store cannot support the protocol or lacks a
