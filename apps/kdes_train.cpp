@@ -10,6 +10,7 @@
 
 #include "app_common.h"
 #include "kdes/eval/evaluation.h"
+#include "kdes/eval/trial_merge.h"
 #include "kdes/eval/training.h"
 #include "kdes/io/atomic_file.h"
 #include "kdes/io/model_archive.h"
@@ -25,6 +26,8 @@ int main(int argc, char** argv) {
       "Examples:\n"
       "  kdes_train out/features --protocol instance-lso --combine --report out/report\n"
       "  kdes_train out/features --protocol category --trials 10 --json metrics.json\n"
+      "  kdes_train out/features --protocol category --trials 10 --only-trial 3 --json t3.json  # one split\n"
+      "  kdes_train --merge-trials t*.json --json metrics.json --report out/report  # = the full run\n"
       "  kdes_train out/features --label category --save-model model.h5   # train on every frame\n"
       "  kdes_train out/features --protocol instance-lso --descriptors depth --combine --block-weights auto\n"
       "  kdes_train out/features --descriptors depth --block-weights spin=2,depth-lbp=0.5 --save-model m.h5\n"
@@ -34,7 +37,9 @@ int main(int argc, char** argv) {
   int trials = 10, threads = 0, max_categories = 0;
   std::uint64_t seed = 1;
   bool combine = false, train_cv = false;
-  app.add_option("FEATURES_DIR", dir, "output folder of kdes_extract (or its features.h5)")->required();
+  std::vector<std::string> merge_trials;
+  int only_trial = 0;
+  app.add_option("FEATURES_DIR", dir, "output folder of kdes_extract (or its features.h5); required but with --merge-trials");
   app.add_option("--protocol", protocol, "evaluation protocol (none: train on every frame and save the model)")
       ->check(CLI::IsMember({"instance-lso", "instance-acf", "category", "category-subsampled", "greedy"}));
   app.add_option("--label", label, "what to predict without a protocol, or greedy's base (default category)")
@@ -57,9 +62,46 @@ int main(int argc, char** argv) {
   app.add_flag("--train-cv", train_cv,
                "also score each method by cross-validation on the training frames only (one video held out at a time)");
   app.add_option("--threads", threads, "threads (0 = all cores)");
+  app.add_option("--only-trial", only_trial,
+                 "with --protocol: evaluate only split I of the protocol (1-based; e.g. one Slurm array task "
+                 "each); merge the --json files with --merge-trials")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--merge-trials", merge_trials,
+                 "merge the --json files of --only-trial runs into the metrics (--json) and report (--report) "
+                 "one run over every split writes");
   if (int rc = app::parse(app, argc, argv); rc >= 0) return rc;
   auto err = [](const std::string& m) { std::cerr << "kdes_train: " << m << "\n"; };
   if (threads > 0) omp_set_num_threads(threads);
+  if (!merge_trials.empty()) {  // no store needed: the trial files hold every number
+    if (only_trial) {
+      err("--merge-trials and --only-trial exclude each other");
+      return app::kUsage;
+    }
+    try {
+      const eval::EvaluationReport rep = eval::mergeTrialFiles(merge_trials);
+      std::cout << eval::summaryTable(rep);
+      if (!json_file.empty()) {
+        io::writeFileAtomically(json_file, eval::toJson(rep).dump(2) + "\n");
+        std::cout << "metrics: " << json_file << "\n";
+      }
+      if (!report_dir.empty()) {
+        const auto files = eval::writeReport(rep, report_dir);
+        std::cout << "report: " << files.front() << " (" << files.size() - 1 << " plots)\n";
+      }
+    } catch (const std::exception& e) {
+      err(e.what());
+      return app::kInputError;
+    }
+    return app::kOk;
+  }
+  if (dir.empty()) {
+    err("FEATURES_DIR is required (or --merge-trials FILE...)");
+    return app::kUsage;
+  }
+  if (only_trial && (protocol.empty() || protocol == "greedy")) {
+    err("--only-trial needs a --protocol other than greedy (greedy needs every split at once)");
+    return app::kUsage;
+  }
 
   const fs::path base = fs::is_directory(dir) ? fs::path(dir) : fs::path(dir).parent_path();
   const fs::path store_path = fs::is_directory(dir) ? base / "features.h5" : fs::path(dir);
@@ -150,6 +192,7 @@ int main(int argc, char** argv) {
     eo.combine = combine;
     eo.classifier = cp;
     eo.train_cv = train_cv;
+    eo.only_split = only_trial;
     eo.log = [](const std::string& m) { std::cerr << m << "\n"; };
     try {
       const eval::EvaluationReport rep = eval::evaluate(store, eo);
