@@ -109,7 +109,7 @@ int main(int argc, char** argv) {
       codebooksMatch(a);
       books = pipeline::loadCodebooks(a, types, config);
       std::cerr << "codebooks: reusing " << codebook_path << "\n";
-    } else if (stage != "all") {
+    } else if (stage == "features" || stage == "parts" || stage == "merge") {
       err(codebook_path + ": no codebooks yet (run with --stage codebooks or all first, or pass --codebooks)");
       return app::kInputError;
     } else {
