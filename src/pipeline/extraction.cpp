@@ -63,6 +63,12 @@ class MergeLock {
           "); merging without it");
       return;
     }
+    // Not empty, saying what it is to whoever finds it (every run writes the same bytes).
+    static const char kNote[] = "kdes_extract: held (fcntl lock) while the parts are merged into features.h5\n";
+    struct stat st {};
+    if (::fstat(fd_, &st) == 0 && st.st_size == 0 && ::pwrite(fd_, kNote, sizeof kNote - 1, 0) < 0) {
+      // Only a note: the lock works on an empty file too.
+    }
     struct flock l {};
     l.l_type = F_WRLCK;
     l.l_whence = SEEK_SET;

@@ -6,7 +6,7 @@
 //   <out>/parts/part-<first>-<count>.h5   completed batches (feature stores, atomic)
 //   <out>/features.h5                     the merged store, written once every frame of the
 //                                         dataset (all shards) is in a part
-//   <out>/parts/.merge.lock               the merge lock (empty; fcntl OFD lock)
+//   <out>/parts/.merge.lock               the merge lock (a one-line note; fcntl OFD lock)
 // Resuming: frames already in a part (described or failed) are not recomputed; a killed
 // run leaves only complete parts (and at most a hidden temporary file, removed on the
 // next start of the same shard). Sharding: shard i of n takes the frames whose position
