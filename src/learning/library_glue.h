@@ -39,20 +39,22 @@ void fillReport(const std::string& log, TrainingReport& report);
 
 /// Rows of sparse nodes ({index, value}, 1-based indices, index -1 terminator) for the
 /// columns of X, exact zeros skipped; with bias >= 0 an extra node (dim + 1, bias).
+/// With `columns` not null, only those columns, in that order.
 template <typename Node>
 void denseToNodes(const Eigen::MatrixXf& X, double bias, std::vector<Node>& nodes,
-                  std::vector<Node*>& rows) {
-  const Eigen::Index n = X.cols(), d = X.rows();
+                  std::vector<Node*>& rows, const std::vector<Eigen::Index>* columns = nullptr) {
+  const Eigen::Index n = columns ? static_cast<Eigen::Index>(columns->size()) : X.cols(), d = X.rows();
+  auto col = [&](Eigen::Index j) { return columns ? (*columns)[static_cast<std::size_t>(j)] : j; };
   std::size_t nnz = 0;
   for (Eigen::Index j = 0; j < n; ++j)
-    for (Eigen::Index i = 0; i < d; ++i) nnz += X(i, j) != 0.f;
+    for (Eigen::Index i = 0; i < d; ++i) nnz += X(i, col(j)) != 0.f;
   nodes.clear();
   nodes.reserve(nnz + static_cast<std::size_t>(n) * (bias >= 0 ? 2 : 1));
   std::vector<std::size_t> start(static_cast<std::size_t>(n));
   for (Eigen::Index j = 0; j < n; ++j) {
     start[j] = nodes.size();
     for (Eigen::Index i = 0; i < d; ++i) {
-      const float v = X(i, j);
+      const float v = X(i, col(j));
       if (v != 0.f) nodes.push_back(Node{static_cast<int>(i + 1), static_cast<double>(v)});
     }
     if (bias >= 0) nodes.push_back(Node{static_cast<int>(d + 1), bias});
@@ -64,6 +66,10 @@ void denseToNodes(const Eigen::MatrixXf& X, double bias, std::vector<Node>& node
 
 /// Common checks of training input; returns the sorted distinct labels.
 std::vector<int> checkTrainingData(const char* who, const Eigen::MatrixXf& X,
+                                   const std::vector<int>& labels);
+/// The same for the samples X.col(columns[i]) (each index in range, those columns finite).
+std::vector<int> checkTrainingData(const char* who, const Eigen::MatrixXf& X,
+                                   const std::vector<Eigen::Index>& columns,
                                    const std::vector<int>& labels);
 
 }  // namespace kdes::learning::detail

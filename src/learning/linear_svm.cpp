@@ -4,14 +4,33 @@
 #include <linear.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <stdexcept>
 #include <string>
 
+#include "kdes/learning/dual_cd_svm.h"
 #include "library_glue.h"
 
 namespace kdes::learning {
+
+std::string linearImplementationName(LinearImplementation impl) {
+  switch (impl) {
+    case LinearImplementation::Liblinear:
+      return "liblinear";
+    case LinearImplementation::InPlace:
+      return "in-place";
+  }
+  throw std::invalid_argument("unknown linear SVM implementation " + std::to_string(static_cast<int>(impl)));
+}
+
+LinearImplementation parseLinearImplementation(const std::string& name) {
+  if (name == "liblinear") return LinearImplementation::Liblinear;
+  if (name == "in-place") return LinearImplementation::InPlace;
+  throw std::invalid_argument("linear SVM implementation \"" + name +
+                              "\" is not one this kdes has (liblinear, in-place)");
+}
 
 double defaultLinearEps(LinearSolver solver) {
   switch (solver) {  // liblinear-train's defaults (train.c, liblinear 2.x)
@@ -36,17 +55,34 @@ LinearSVM::LinearSVM(LinearSVMParams params) : params_(params) {
   if (!(params_.C > 0))
     throw std::invalid_argument("LinearSVM: C must be > 0, got " + std::to_string(params_.C));
   if (params_.eps < 0) throw std::invalid_argument("LinearSVM: eps must be >= 0");
+  if (params_.implementation != LinearImplementation::Liblinear &&
+      params_.implementation != LinearImplementation::InPlace)
+    throw std::invalid_argument("LinearSVM: unknown implementation " +
+                                std::to_string(static_cast<int>(params_.implementation)));
+  if (params_.implementation == LinearImplementation::InPlace &&
+      params_.solver != LinearSolver::L2R_L2LOSS_SVC_DUAL && params_.solver != LinearSolver::L2R_L1LOSS_SVC_DUAL)
+    throw std::invalid_argument("LinearSVM: the in-place implementation solves -s 1 and -s 3 only, not -s " +
+                                std::to_string(s) + " (use the liblinear implementation)");
 }
 
 const TrainingReport& LinearSVM::fit(const Eigen::MatrixXf& X, const std::vector<int>& labels) {
   detail::checkTrainingData("LinearSVM::fit", X, labels);
+  std::vector<Eigen::Index> columns(static_cast<std::size_t>(X.cols()));
+  for (Eigen::Index j = 0; j < X.cols(); ++j) columns[static_cast<std::size_t>(j)] = j;
+  return fit(X, columns, labels);
+}
+
+const TrainingReport& LinearSVM::fit(const Eigen::MatrixXf& X, const std::vector<Eigen::Index>& columns,
+                                     const std::vector<int>& labels) {
+  detail::checkTrainingData("LinearSVM::fit", X, columns, labels);
+  if (params_.implementation == LinearImplementation::InPlace) return fitInPlace(X, columns, labels);
   std::vector<feature_node> nodes;
   std::vector<feature_node*> rows;
-  detail::denseToNodes(X, params_.bias, nodes, rows);
+  detail::denseToNodes(X, params_.bias, nodes, rows, &columns);
   std::vector<double> y(labels.begin(), labels.end());
 
   problem prob{};
-  prob.l = static_cast<int>(X.cols());
+  prob.l = static_cast<int>(columns.size());
   prob.n = static_cast<int>(X.rows()) + (params_.bias >= 0 ? 1 : 0);
   prob.y = y.data();
   prob.x = rows.data();
@@ -91,6 +127,47 @@ const TrainingReport& LinearSVM::fit(const Eigen::MatrixXf& X, const std::vector
   return report_;
 }
 
+const TrainingReport& LinearSVM::fitInPlace(const Eigen::MatrixXf& X, const std::vector<Eigen::Index>& columns,
+                                            const std::vector<int>& labels) {
+  // liblinear's label order: first occurrence, except that -1 then +1 becomes +1, -1.
+  std::vector<int> order;
+  for (const int l : labels)
+    if (std::find(order.begin(), order.end(), l) == order.end()) order.push_back(l);
+  if (order.size() == 2 && order[0] == -1 && order[1] == 1) std::swap(order[0], order[1]);
+  std::vector<int> y(labels.size());
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    y[i] = static_cast<int>(std::find(order.begin(), order.end(), labels[i]) - order.begin());
+  DualCDParams dp;
+  dp.C = params_.C;
+  dp.eps = params_.eps > 0 ? params_.eps : defaultLinearEps(params_.solver);
+  dp.hinge = params_.solver == LinearSolver::L2R_L1LOSS_SVC_DUAL;
+  dp.bias = params_.bias;
+  dp.seed = params_.rand_seed;
+  dp.threads = params_.threads;
+  std::vector<DualCDStats> stats;
+  LinearSVMModel m;
+  m.W = trainDualCD(X, columns, y, static_cast<int>(order.size()), dp, &stats);
+  m.labels = order;
+  m.bias = params_.bias;
+  m.dim = static_cast<int>(X.rows());
+  std::string log;
+  for (std::size_t c = 0; c < stats.size(); ++c) {
+    char line[160];
+    std::snprintf(line, sizeof line, "class %zu: optimization finished, #iter = %d, objective value = %.6f, nSV = %d\n",
+                  c, stats[c].iterations, stats[c].objective, stats[c].support_vectors);
+    log += line;
+    if (!stats[c].converged)
+      log += "WARNING: class " + std::to_string(c) + ": reaching max number of iterations (" +
+             std::to_string(dp.max_iter) + ")\n";
+  }
+  if (params_.verbose) std::fputs(log.c_str(), stderr);
+  TrainingReport report;
+  detail::fillReport(log, report);
+  setModel(std::move(m));
+  report_ = std::move(report);
+  return report_;
+}
+
 const LinearSVMModel& LinearSVM::model() const {
   if (!isFitted()) throw std::logic_error("LinearSVM: not fitted (call fit() or setModel())");
   return model_;
@@ -115,21 +192,34 @@ std::vector<int> LinearSVM::classes() const {
 }
 
 Eigen::MatrixXd LinearSVM::decisionValues(const Eigen::MatrixXf& X) const {
+  std::vector<Eigen::Index> all(static_cast<std::size_t>(X.cols()));
+  for (Eigen::Index j = 0; j < X.cols(); ++j) all[static_cast<std::size_t>(j)] = j;
+  return decisionValues(X, all);
+}
+
+Eigen::MatrixXd LinearSVM::decisionValues(const Eigen::MatrixXf& X, const std::vector<Eigen::Index>& columns) const {
   const LinearSVMModel& m = model();
   if (X.rows() != m.dim)
     throw std::invalid_argument("LinearSVM: features have dimension " + std::to_string(X.rows()) +
                                 ", the model " + std::to_string(m.dim));
+  for (const Eigen::Index c : columns)
+    if (c < 0 || c >= X.cols())
+      throw std::invalid_argument("LinearSVM: column " + std::to_string(c) + " is outside the " +
+                                  std::to_string(X.cols()) + " columns");
+  const auto n = static_cast<Eigen::Index>(columns.size());
   // Raw liblinear decision values (one per W column), as predict_values() computes them.
-  Eigen::MatrixXd raw(m.W.cols(), X.cols());
+  Eigen::MatrixXd raw(m.W.cols(), n);
   constexpr Eigen::Index kChunk = 256;  // bounds the double copy of X
-  for (Eigen::Index c = 0; c < X.cols(); c += kChunk) {
-    const Eigen::Index len = std::min(kChunk, X.cols() - c);
-    raw.middleCols(c, len).noalias() =
-        m.W.topRows(m.dim).transpose() * X.middleCols(c, len).cast<double>();
+  Eigen::MatrixXd chunk;
+  for (Eigen::Index c = 0; c < n; c += kChunk) {
+    const Eigen::Index len = std::min(kChunk, n - c);
+    chunk.resize(X.rows(), len);
+    for (Eigen::Index k = 0; k < len; ++k) chunk.col(k) = X.col(columns[static_cast<std::size_t>(c + k)]).cast<double>();
+    raw.middleCols(c, len).noalias() = m.W.topRows(m.dim).transpose() * chunk;
   }
   if (m.bias >= 0) raw.colwise() += m.W.row(m.dim).transpose() * m.bias;
   const std::vector<int> cls = classes();
-  Eigen::MatrixXd out(static_cast<Eigen::Index>(cls.size()), X.cols());
+  Eigen::MatrixXd out(static_cast<Eigen::Index>(cls.size()), n);
   for (std::size_t j = 0; j < m.labels.size(); ++j) {
     const auto row = std::lower_bound(cls.begin(), cls.end(), m.labels[j]) - cls.begin();
     if (raw.rows() == 1)

@@ -27,7 +27,8 @@ void saveLinearSVM(io::ModelArchive& a, const std::string& g, const LinearSVM& s
                             {"C", p.C},
                             {"bias", p.bias},
                             {"eps", p.eps},
-                            {"rand_seed", p.rand_seed}});
+                            {"rand_seed", p.rand_seed},
+                            {"implementation", linearImplementationName(p.implementation)}});
   a.putMatrix(g + "/weights", m.W);
   a.putInts(g + "/labels", m.labels);
   a.putInts(g + "/dim", {m.dim});
@@ -43,6 +44,9 @@ LinearSVM loadLinearSVM(const io::ModelArchive& a, const std::string& g) {
     p.bias = f.get<double>("bias");
     p.eps = f.get<double>("eps");
     p.rand_seed = f.get<unsigned>("rand_seed");
+    // Files written before the in-place solver have no key: liblinear trained them. A
+    // name this build does not know (a newer kdes's solver) is an error, not a guess.
+    if (f.has("implementation")) p.implementation = parseLinearImplementation(f.get<std::string>("implementation"));
     f.finish();
   } catch (const std::invalid_argument& e) {
     io::badGroup(a, g, e.what());

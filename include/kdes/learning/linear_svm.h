@@ -9,10 +9,22 @@
 // class = argmax (for two classes liblinear keeps one w: d > 0 -> first label).
 // Other liblinear classification solvers are selectable by their -s number.
 //
+// Implementation (LinearSVMParams::implementation):
+//   InPlace    kdes's own dual coordinate descent (learning/dual_cd_svm.h) for -s 1 and
+//              -s 3: the same problem, algorithm and stopping rule as liblinear, trained
+//              on the float32 matrix where it is (no copy: memory = the features + the
+//              weights), classes in parallel (`threads`), its own seeded random orders
+//              (so weights agree with liblinear's within the stopping tolerance, not bit
+//              for bit; see dual_cd_svm.h).
+//   Liblinear  the library itself (any solver): the matrix is converted to its sparse
+//              nodes first (below), one class after another, rand() seeded as liblinear-train.
+// Model files record which one trained them ("implementation"); both predict the same way.
+//
 // Samples are the COLUMNS of a dim x N matrix (the layout of LocalDescriptors and of
-// EMK features). Exact zeros are not stored (liblinear's sparse format), so memory is
+// EMK features). Liblinear: exact zeros are not stored (its sparse format), so memory is
 // about 16 bytes per non-zero value: 5000 x 14000 dense features take about 1.1 GB while
-// training.
+// training. InPlace: nothing beyond the weights (dim x classes doubles) and a few
+// doubles per sample.
 //
 // Determinism: the dual solvers draw a random permutation with the C library's rand();
 // fit() calls srand(rand_seed) first (default 1, the state liblinear-train starts in, so
@@ -39,6 +51,16 @@ enum class LinearSolver : int {
   L2R_LR_DUAL = 7,          ///< L2-regularised logistic regression, dual
 };
 
+/// Who solves the problem (see above).
+enum class LinearImplementation : int {
+  Liblinear = 0,  ///< liblinear itself ("liblinear")
+  InPlace = 1,    ///< kdes's dual coordinate descent on the float matrix ("in-place")
+};
+/// "liblinear" / "in-place".
+std::string linearImplementationName(LinearImplementation impl);
+/// The inverse; throws std::invalid_argument naming the known ones.
+LinearImplementation parseLinearImplementation(const std::string& name);
+
 /// What the libraries said while training.
 struct TrainingReport {
   bool converged = true;              ///< false when a solver hit its iteration limit
@@ -54,6 +76,8 @@ struct LinearSVMParams {
   double eps = 0;    ///< stopping tolerance; 0 = liblinear-train's default for the solver
   unsigned rand_seed = 1;
   bool verbose = false;  ///< echo liblinear's output to stderr
+  LinearImplementation implementation = LinearImplementation::Liblinear;
+  int threads = 0;  ///< InPlace: classes solved at once (0 = OpenMP's default); results do not depend on it
 };
 
 /// What is learned (saved in model files).
@@ -76,6 +100,10 @@ class LinearSVM {
   /// std::invalid_argument for mismatched sizes, NaN/Inf, a single class, or parameters
   /// liblinear rejects (its message quoted).
   const TrainingReport& fit(const Eigen::MatrixXf& X, const std::vector<int>& labels);
+  /// The same on the samples X.col(columns[i]) only (labels[i] is column columns[i]'s);
+  /// the InPlace implementation reads them where they are.
+  const TrainingReport& fit(const Eigen::MatrixXf& X, const std::vector<Eigen::Index>& columns,
+                            const std::vector<int>& labels);
 
   bool isFitted() const { return !model_.labels.empty(); }
   const LinearSVMModel& model() const;
@@ -87,10 +115,15 @@ class LinearSVM {
   std::vector<int> classes() const;
   /// Decision value of every class (rows in classes() order) for every column of X.
   Eigen::MatrixXd decisionValues(const Eigen::MatrixXf& X) const;
+  /// The same for the columns X.col(columns[i]) only (read where they are).
+  Eigen::MatrixXd decisionValues(const Eigen::MatrixXf& X, const std::vector<Eigen::Index>& columns) const;
   /// liblinear's prediction rule.
   std::vector<int> predict(const Eigen::MatrixXf& X) const;
 
  private:
+  const TrainingReport& fitInPlace(const Eigen::MatrixXf& X, const std::vector<Eigen::Index>& columns,
+                                   const std::vector<int>& labels);
+
   LinearSVMParams params_;
   LinearSVMModel model_;
   TrainingReport report_;
