@@ -46,9 +46,11 @@ std::string pct(double v) {
 std::string pctSd(const MeanSd& m) { return m.n > 1 ? pct(m.mean) + " +- " + pct(m.sd) : pct(m.mean); }
 
 // Trains and tests one method on every split.
+// With `design` (a takeDesign() matrix of every frame over descs), on its columns.
 MethodResult runMethod(const pipeline::FeatureStore& store, const std::vector<std::string>& descs,
                        const std::vector<Split>& splits, LabelKind label, const std::vector<std::string>& classes,
-                       const pipeline::ClassifierParams& params, bool train_cv) {
+                       const pipeline::ClassifierParams& params, bool train_cv,
+                       const Eigen::MatrixXf* design = nullptr) {
   MethodResult r;
   r.name = methodName(descs);
   r.descriptors = descs;
@@ -64,7 +66,8 @@ MethodResult runMethod(const pipeline::FeatureStore& store, const std::vector<st
     }
     for (int i : s.test) yte.push_back(labelOf(store.frames[i], label));
     pipeline::ObjectClassifier clf(params);
-    clf.fit(columns(store, descs, s.train), descs, ytr, groups);
+    if (design) clf.fitDesign(*design, s.train, descs, ytr);
+    else clf.fitColumns(store.features, s.train, descs, ytr, groups);  // no copy of the training frames
     if (descs.size() > 1) r.block_weights.push_back(clf.blockWeights());
     if (train_cv) {  // folds by video inside the training frames; the test frames are not touched
       std::vector<int> vids(groups);
@@ -86,8 +89,9 @@ MethodResult runMethod(const pipeline::FeatureStore& store, const std::vector<st
           }
         if (std::set<std::string>(ytr2.begin(), ytr2.end()).size() < 2) continue;
         pipeline::ObjectClassifier inner(params);
-        inner.fit(columns(store, descs, tr), descs, ytr2, g2);
-        const auto p = inner.predict(columns(store, descs, va));
+        if (design) inner.fitDesign(*design, tr, descs, ytr2);
+        else inner.fitColumns(store.features, tr, descs, ytr2, g2);
+        const auto p = design ? inner.predictDesign(*design, va) : inner.predict(columns(store, descs, va));
         for (std::size_t k = 0; k < p.size(); ++k) correct += p[k] == yva[k];
         total += static_cast<long>(p.size());
       }
@@ -95,7 +99,7 @@ MethodResult runMethod(const pipeline::FeatureStore& store, const std::vector<st
     }
     for (const auto& n : clf.notes())
       if (std::find(r.notes.begin(), r.notes.end(), n) == r.notes.end() && r.notes.size() < 20) r.notes.push_back(n);
-    const auto pred = clf.predict(columns(store, descs, s.test));
+    const auto pred = design ? clf.predictDesign(*design, s.test) : clf.predict(columns(store, descs, s.test));
     const Confusion c = confusion(classes, yte, pred);
     r.confusion.counts += c.counts;
     r.accuracy.push_back(c.accuracy());
@@ -113,7 +117,10 @@ MethodResult runMethod(const pipeline::FeatureStore& store, const std::vector<st
 
 }  // namespace
 
-EvaluationReport evaluate(const pipeline::FeatureStore& store, const EvaluationOptions& opt) {
+namespace {
+// `release`: the store's features, which the combination (last) may consume.
+EvaluationReport evaluateStore(const pipeline::FeatureStore& store, pipeline::FeatureSet* release,
+                               const EvaluationOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   auto log = opt.log ? opt.log : [](const std::string&) {};
   if (store.size() == 0) throw std::invalid_argument("the feature store holds no frames");
@@ -148,7 +155,16 @@ EvaluationReport evaluate(const pipeline::FeatureStore& store, const EvaluationO
           (opt.train_cv ? " (training cv " + pctSd(rep.results.back().train_cv_summary) + " %)" : ""));
     }
     if (opt.combine && descs.size() > 1) {
-      rep.results.push_back(runMethod(store, descs, rep.splits, rep.label, classes, opt.classifier, opt.train_cv));
+      Eigen::MatrixXf design;
+      pipeline::ObjectClassifier builder(opt.classifier);
+      const bool one_matrix = release && builder.fixedDesign(descs);
+      if (one_matrix) {
+        design = builder.takeDesign(*release, descs);
+        log("  " + methodName(descs) + ": one design matrix of " + std::to_string(design.rows()) + " x " +
+            std::to_string(design.cols()) + " built in place of the store's blocks");
+      }
+      rep.results.push_back(runMethod(store, descs, rep.splits, rep.label, classes, opt.classifier, opt.train_cv,
+                                      one_matrix ? &design : nullptr));
       log("  " + rep.results.back().name + ": " + pctSd(rep.results.back().summary) + " %" +
           (opt.train_cv ? " (training cv " + pctSd(rep.results.back().train_cv_summary) + " %)" : ""));
       for (std::size_t i = 0; i < rep.results.back().block_weights.size(); ++i)
@@ -176,6 +192,16 @@ EvaluationReport evaluate(const pipeline::FeatureStore& store, const EvaluationO
   }
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return rep;
+}
+
+}  // namespace
+
+EvaluationReport evaluate(const pipeline::FeatureStore& store, const EvaluationOptions& opt) {
+  return evaluateStore(store, nullptr, opt);
+}
+
+EvaluationReport evaluate(pipeline::FeatureStore&& store, const EvaluationOptions& opt) {
+  return evaluateStore(store, &store.features, opt);
 }
 
 nlohmann::json toJson(const EvaluationReport& r) {

@@ -115,7 +115,7 @@ ObjectClassifier::ObjectClassifier(ClassifierParams params) : params_(std::move(
   }
 }
 
-Eigen::MatrixXf ObjectClassifier::design(const FeatureSet& X) const {
+Eigen::MatrixXf ObjectClassifier::design(const FeatureSet& X, const std::vector<int>* columns) const {
   long n = -1, rows = 0;
   for (const auto& d : descriptors_) {
     const auto it = X.find(d);
@@ -124,49 +124,80 @@ Eigen::MatrixXf ObjectClassifier::design(const FeatureSet& X) const {
     n = it->second.cols();
     rows += it->second.rows();
   }
-  Eigen::MatrixXf D(rows, n);
+  if (columns)
+    for (const int j : *columns)
+      if (j < 0 || j >= n)
+        throw std::invalid_argument("classifier: frame " + std::to_string(j) + " is outside the " + std::to_string(n) +
+                                    " frames of the features");
+  const Eigen::Index m = columns ? static_cast<Eigen::Index>(columns->size()) : n;
+  // Built block by block straight into the one output matrix (no transformed copy of a
+  // whole block): the memory is the input plus the design matrix.
+  Eigen::MatrixXf D(rows, m);
   long r = 0;
-  const bool several = descriptors_.size() > 1;
-  const bool normalize = several && params_.block_normalization == "l2";
   for (const auto& d : descriptors_) {
     const Eigen::MatrixXf& B = X.at(d);
-    Eigen::MatrixXf T = d == "covariance" ? scalers_.at(d).transform(B) : pooling::powerTransform(B, params_.power);
-    if (normalize)
-      for (Eigen::Index j = 0; j < T.cols(); ++j) {
-        const float norm = T.col(j).norm();
-        if (norm > 0) T.col(j) /= norm;
-      }
-    if (several) {
-      const auto w = weights_.find(d);
-      if (w != weights_.end() && w->second != 1.0) T *= static_cast<float>(w->second);
-    }
-    D.middleRows(r, T.rows()) = T;
-    r += T.rows();
+    blockDesign(B, d, columns, D.middleRows(r, B.rows()));
+    r += B.rows();
   }
   return D;
 }
 
+void ObjectClassifier::blockDesign(const Eigen::MatrixXf& B, const std::string& d, const std::vector<int>* columns,
+                                   Eigen::Ref<Eigen::MatrixXf> out) const {
+  const bool several = descriptors_.size() > 1;
+  const bool normalize = several && params_.block_normalization == "l2";
+  const bool cov = d == "covariance";
+  float weight = 1.f;
+  if (several) {
+    const auto w = weights_.find(d);
+    if (w != weights_.end() && w->second != 1.0) weight = static_cast<float>(w->second);
+  }
+  const Eigen::Index m = columns ? static_cast<Eigen::Index>(columns->size()) : B.cols();
+  Eigen::MatrixXf t(B.rows(), 1);
+  for (Eigen::Index k = 0; k < m; ++k) {
+    const Eigen::Index j = columns ? (*columns)[static_cast<std::size_t>(k)] : k;
+    t = B.col(j);
+    if (cov) t = scalers_.at(d).transform(t);
+    else pooling::powerTransformInPlace(t, params_.power);
+    if (normalize) {
+      const float norm = t.norm();
+      if (norm > 0) t /= norm;
+    }
+    if (weight != 1.f) t *= weight;
+    out.col(k) = t;
+  }
+}
+
 void ObjectClassifier::fit(const FeatureSet& X, const std::vector<std::string>& descriptors,
                            const std::vector<std::string>& labels, const std::vector<int>& groups) {
+  fitFrames(X, nullptr, descriptors, labels, groups);
+}
+
+void ObjectClassifier::fitColumns(const FeatureSet& X, const std::vector<int>& columns,
+                                  const std::vector<std::string>& descriptors, const std::vector<std::string>& labels,
+                                  const std::vector<int>& groups) {
+  if (columns.size() != labels.size())
+    throw std::invalid_argument("classifier: " + std::to_string(columns.size()) + " frames but " +
+                                std::to_string(labels.size()) + " labels");
+  fitFrames(X, &columns, descriptors, labels, groups);
+}
+
+void ObjectClassifier::fitFrames(const FeatureSet& X, const std::vector<int>* columns,
+                                 const std::vector<std::string>& descriptors, const std::vector<std::string>& labels,
+                                 const std::vector<int>& groups) {
   if (descriptors.empty()) throw std::invalid_argument("classifier: no descriptors");
   if (!groups.empty() && groups.size() != labels.size())
     throw std::invalid_argument("classifier: " + std::to_string(groups.size()) + " groups for " +
                                 std::to_string(labels.size()) + " labels");
   for (const auto& d : descriptors)
     if (!X.count(d)) throw std::invalid_argument("classifier: features of descriptor " + d + " are missing");
-  descriptors_ = descriptors;
-  notes_.clear();
-  classes_.clear();
-  weights_.clear();
-  for (const auto& d : descriptors_) {
-    const auto w = params_.block_weights.find(d);
-    weights_[d] = descriptors_.size() > 1 && w != params_.block_weights.end() ? w->second : 1.0;
-  }
-  if (params_.auto_block_weights && descriptors_.size() > 1) weights_ = chooseWeights(X, labels, groups);
-  fitWithWeights(X, labels);
+  useDescriptors(descriptors);
+  if (params_.auto_block_weights && descriptors_.size() > 1) weights_ = chooseWeights(X, columns, labels, groups);
+  fitWithWeights(X, columns, labels);
 }
 
-std::map<std::string, double> ObjectClassifier::chooseWeights(const FeatureSet& X, const std::vector<std::string>& labels,
+std::map<std::string, double> ObjectClassifier::chooseWeights(const FeatureSet& X, const std::vector<int>* columns,
+                                                              const std::vector<std::string>& labels,
                                                               const std::vector<int>& groups) {
   const int n = static_cast<int>(labels.size());
   // Folds: one per group value (validation = that group), or a seeded 2-fold split.
@@ -205,8 +236,16 @@ std::map<std::string, double> ObjectClassifier::chooseWeights(const FeatureSet& 
     for (int i : tr) f.ytr.push_back(labels[i]);
     for (int i : v) f.yva.push_back(labels[i]);
     if (v.empty() || std::set<std::string>(f.ytr.begin(), f.ytr.end()).size() < 2) continue;
-    f.Xtr = pick(X, descriptors_, tr);
-    f.Xva = pick(X, descriptors_, v);
+    if (columns) {  // positions among the training frames -> columns of X
+      for (int& i : tr) i = (*columns)[static_cast<std::size_t>(i)];
+      std::vector<int> vc(v);
+      for (int& i : vc) i = (*columns)[static_cast<std::size_t>(i)];
+      f.Xtr = pick(X, descriptors_, tr);
+      f.Xva = pick(X, descriptors_, vc);
+    } else {
+      f.Xtr = pick(X, descriptors_, tr);
+      f.Xva = pick(X, descriptors_, v);
+    }
     folds.push_back(std::move(f));
   }
   std::map<std::string, double> w = weights_;
@@ -259,24 +298,125 @@ std::map<std::string, double> ObjectClassifier::chooseWeights(const FeatureSet& 
   return w;
 }
 
-void ObjectClassifier::fitWithWeights(const FeatureSet& X, const std::vector<std::string>& labels) {
+void ObjectClassifier::useDescriptors(const std::vector<std::string>& descriptors) {
+  descriptors_ = descriptors;
+  notes_.clear();
+  classes_.clear();
+  weights_.clear();
+  for (const auto& d : descriptors_) {
+    const auto w = params_.block_weights.find(d);
+    weights_[d] = descriptors_.size() > 1 && w != params_.block_weights.end() ? w->second : 1.0;
+  }
+}
+
+void ObjectClassifier::setClasses(const std::vector<std::string>& labels, std::vector<int>& y) {
   classes_ = labels;
   std::sort(classes_.begin(), classes_.end(), io::naturalLess);
   classes_.erase(std::unique(classes_.begin(), classes_.end()), classes_.end());
   if (classes_.size() < 2) throw std::invalid_argument("classifier: training needs at least two classes");
-  std::vector<int> y;
+  y.clear();
   for (const auto& l : labels)
     y.push_back(static_cast<int>(std::lower_bound(classes_.begin(), classes_.end(), l, io::naturalLess) - classes_.begin()));
+}
+
+void ObjectClassifier::fitLinear(const Eigen::MatrixXf& D, const std::vector<Eigen::Index>* columns,
+                                 const std::vector<int>& y) {
+  learning::LinearSVMParams lp = params_.linear;
+  if (lp.threads == 0) lp.threads = params_.threads;
+  linear_ = learning::LinearSVM(lp);
+  // The in-place implementation reads D (or its listed columns) where it is.
+  const auto& rep = columns ? linear_.fit(D, *columns, y) : linear_.fit(D, y);
+  for (const auto& w : rep.warnings) notes_.push_back("liblinear: " + w);
+}
+
+bool ObjectClassifier::fixedDesign(const std::vector<std::string>& descriptors) const {
+  if (descriptors.empty()) return false;
+  for (const auto& d : descriptors)
+    if (d == "covariance") return false;
+  return !(params_.auto_block_weights && descriptors.size() > 1);
+}
+
+Eigen::MatrixXf ObjectClassifier::takeDesign(FeatureSet& X, const std::vector<std::string>& descriptors) {
+  if (!fixedDesign(descriptors))
+    throw std::logic_error("classifier: the design matrix of these descriptors depends on the training frames");
+  useDescriptors(descriptors);
+  long n = -1, rows = 0;
+  for (const auto& d : descriptors_) {
+    const auto it = X.find(d);
+    if (it == X.end()) throw std::invalid_argument("classifier: features of descriptor " + d + " are missing");
+    if (n >= 0 && it->second.cols() != n) throw std::invalid_argument("classifier: descriptor blocks differ in frame count");
+    n = it->second.cols();
+    rows += it->second.rows();
+  }
+  // Uninitialised: a page of D is resident only once written, and each block of X is
+  // freed right after its rows are filled, so the resident total stays about X + a block.
+  Eigen::MatrixXf D(rows, n);
+  long r = 0;
+  for (const auto& d : descriptors_) {
+    const Eigen::MatrixXf B = std::move(X.at(d));  // freed at the end of this iteration
+    X.at(d) = Eigen::MatrixXf();
+    blockDesign(B, d, nullptr, D.middleRows(r, B.rows()));
+    r += B.rows();
+  }
+  return D;
+}
+
+void ObjectClassifier::fitDesign(const Eigen::MatrixXf& D, const std::vector<int>& columns,
+                                 const std::vector<std::string>& descriptors, const std::vector<std::string>& labels) {
+  if (!fixedDesign(descriptors))
+    throw std::logic_error("classifier: the design matrix of these descriptors depends on the training frames");
+  if (columns.size() != labels.size())
+    throw std::invalid_argument("classifier: " + std::to_string(columns.size()) + " frames but " +
+                                std::to_string(labels.size()) + " labels");
+  useDescriptors(descriptors);
+  scalers_.clear();
+  std::vector<int> y;
+  setClasses(labels, y);
+  const std::vector<Eigen::Index> cols(columns.begin(), columns.end());
+  fitLinear(D, &cols, y);
+}
+
+Eigen::MatrixXd ObjectClassifier::scoresDesign(const Eigen::MatrixXf& D, const std::vector<int>& columns) const {
+  if (!isFitted()) throw std::logic_error("classifier: not trained");
+  if (usesKernel()) throw std::logic_error("classifier: an RBF classifier has no fixed design matrix");
+  const std::vector<Eigen::Index> cols(columns.begin(), columns.end());
+  return linearScores(linear_.decisionValues(D, cols), static_cast<Eigen::Index>(cols.size()));
+}
+
+std::vector<std::string> ObjectClassifier::predictDesign(const Eigen::MatrixXf& D, const std::vector<int>& columns) const {
+  const Eigen::MatrixXd S = scoresDesign(D, columns);
+  std::vector<std::string> out;
+  for (Eigen::Index c = 0; c < S.cols(); ++c) {
+    Eigen::Index best;
+    S.col(c).maxCoeff(&best);
+    out.push_back(classes_[best]);
+  }
+  return out;
+}
+
+Eigen::MatrixXd ObjectClassifier::linearScores(const Eigen::MatrixXd& dv, Eigen::Index n) const {
+  const int k = static_cast<int>(classes_.size());
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(k, n);
+  const std::vector<int> cls = linear_.classes();
+  for (std::size_t i = 0; i < cls.size(); ++i) S.row(cls[i]) = dv.row(static_cast<Eigen::Index>(i));
+  return S;
+}
+
+void ObjectClassifier::fitWithWeights(const FeatureSet& X, const std::vector<int>* columns,
+                                      const std::vector<std::string>& labels) {
+  std::vector<int> y;
+  setClasses(labels, y);
   scalers_.clear();
   for (const auto& d : descriptors_)
     if (d == "covariance") {
       learning::FeatureScalerParams sp;
       sp.mode = learning::ScalingMode::Standardize;
       learning::FeatureScaler s(sp);
-      s.fit(X.at(d));
+      if (columns) s.fit(pick(X, {d}, *columns).at(d));  // covariance blocks are small (253 rows)
+      else s.fit(X.at(d));
       scalers_.emplace(d, std::move(s));
     }
-  const Eigen::MatrixXf D = design(X);
+  const Eigen::MatrixXf D = design(X, columns);
   if (static_cast<std::size_t>(D.cols()) != labels.size())
     throw std::invalid_argument("classifier: " + std::to_string(D.cols()) + " frames but " + std::to_string(labels.size()) + " labels");
   if (usesKernel()) {
@@ -293,9 +433,7 @@ void ObjectClassifier::fitWithWeights(const FeatureSet& X, const std::vector<std
                      std::to_string(gs.best_accuracy) + ")");
     for (const auto& w : rep.warnings) notes_.push_back("libsvm: " + w);
   } else {
-    linear_ = learning::LinearSVM(params_.linear);
-    const auto& rep = linear_.fit(D, y);
-    for (const auto& w : rep.warnings) notes_.push_back("liblinear: " + w);
+    fitLinear(D, nullptr, y);
   }
 }
 
@@ -312,9 +450,7 @@ Eigen::MatrixXd ObjectClassifier::scores(const FeatureSet& X) const {
       for (std::size_t j = i + 1; j < cls.size(); ++j, ++pair)
         for (Eigen::Index c = 0; c < D.cols(); ++c) S(dv(pair, c) > 0 ? cls[i] : cls[j], c) += 1.0 / std::max(1, k - 1);
   } else {
-    const std::vector<int> cls = linear_.classes();
-    const Eigen::MatrixXd dv = linear_.decisionValues(D);
-    for (std::size_t i = 0; i < cls.size(); ++i) S.row(cls[i]) = dv.row(static_cast<Eigen::Index>(i));
+    S = linearScores(linear_.decisionValues(D), D.cols());
   }
   return S;
 }

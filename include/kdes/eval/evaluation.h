@@ -67,6 +67,14 @@ struct EvaluationReport {
 /// Throws std::invalid_argument when the store cannot support the protocol or lacks a
 /// requested descriptor.
 EvaluationReport evaluate(const pipeline::FeatureStore& store, const EvaluationOptions& options);
+/// The same results, for a caller that no longer needs the store's features: the
+/// combination (evaluated last) is then trained and tested on one design matrix of every
+/// frame built while the store's blocks are released (ObjectClassifier::takeDesign), so
+/// the peak memory is about the features plus one block instead of twice the features.
+/// Only when that matrix does not depend on the training frames (no covariance block, no
+/// automatic block weights); otherwise as evaluate(const FeatureStore&). The store's
+/// features are empty afterwards.
+EvaluationReport evaluate(pipeline::FeatureStore&& store, const EvaluationOptions& options);
 
 nlohmann::json toJson(const EvaluationReport& r);
 /// report.md and the plots (confusion_<method>.png, accuracy_vs_categories.png,

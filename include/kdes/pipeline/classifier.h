@@ -65,7 +65,29 @@ class ObjectClassifier {
   /// block-weight choice.
   void fit(const FeatureSet& X, const std::vector<std::string>& descriptors, const std::vector<std::string>& labels,
            const std::vector<int>& groups = {});
+  /// The same on the frames X.col(columns[i]) only (labels[i], groups[i] are frame
+  /// columns[i]'s): the design matrix is gathered from X directly, so no copy of the
+  /// training frames' features is made first (memory: X + the design matrix).
+  void fitColumns(const FeatureSet& X, const std::vector<int>& columns, const std::vector<std::string>& descriptors,
+                  const std::vector<std::string>& labels, const std::vector<int>& groups = {});
   bool isFitted() const { return !classes_.empty(); }
+
+  // ---- one design matrix for every frame (no copy of the features) ----
+  /// True when the design matrix of `descriptors` does not depend on the training frames:
+  /// no covariance block (standardised with training statistics) and no automatic block
+  /// weights. It can then be built once for all frames (takeDesign) and every split trained
+  /// and scored on its columns (fitDesign, scoresDesign, predictDesign), with the same
+  /// results as fit()/predict() on copies of those frames.
+  bool fixedDesign(const std::vector<std::string>& descriptors) const;
+  /// The design matrix of every frame of X over `descriptors` (fixedDesign must hold).
+  /// Each block of X is released (emptied) as soon as it is in the matrix, so the peak
+  /// memory is X plus one block, not twice X.
+  Eigen::MatrixXf takeDesign(FeatureSet& X, const std::vector<std::string>& descriptors);
+  /// Trains on the columns `columns` of a takeDesign() matrix of the same descriptors.
+  void fitDesign(const Eigen::MatrixXf& D, const std::vector<int>& columns, const std::vector<std::string>& descriptors,
+                 const std::vector<std::string>& labels);
+  Eigen::MatrixXd scoresDesign(const Eigen::MatrixXf& D, const std::vector<int>& columns) const;
+  std::vector<std::string> predictDesign(const Eigen::MatrixXf& D, const std::vector<int>& columns) const;
 
   const std::vector<std::string>& classes() const { return classes_; }
   const std::vector<std::string>& descriptors() const { return descriptors_; }
@@ -86,10 +108,21 @@ class ObjectClassifier {
 
  private:
   bool usesKernel() const { return descriptors_.size() == 1 && descriptors_[0] == "covariance"; }
-  Eigen::MatrixXf design(const FeatureSet& X) const;  ///< the transformed, concatenated matrix
-  void fitWithWeights(const FeatureSet& X, const std::vector<std::string>& labels);
-  std::map<std::string, double> chooseWeights(const FeatureSet& X, const std::vector<std::string>& labels,
-                                              const std::vector<int>& groups);
+  void useDescriptors(const std::vector<std::string>& descriptors);  ///< descriptors_, given weights_
+  void setClasses(const std::vector<std::string>& labels, std::vector<int>& y);
+  void fitLinear(const Eigen::MatrixXf& D, const std::vector<Eigen::Index>* columns, const std::vector<int>& y);
+  Eigen::MatrixXd linearScores(const Eigen::MatrixXd& dv, Eigen::Index n) const;
+  /// One block's rows of the design matrix (its transform, normalisation, weight) for the
+  /// frames `columns` of B (all when null), written into `out` (B.rows() x frames).
+  void blockDesign(const Eigen::MatrixXf& B, const std::string& d, const std::vector<int>* columns,
+                   Eigen::Ref<Eigen::MatrixXf> out) const;
+  /// The transformed, concatenated matrix of all frames, or of `columns` only.
+  Eigen::MatrixXf design(const FeatureSet& X, const std::vector<int>* columns = nullptr) const;
+  void fitFrames(const FeatureSet& X, const std::vector<int>* columns, const std::vector<std::string>& descriptors,
+                 const std::vector<std::string>& labels, const std::vector<int>& groups);
+  void fitWithWeights(const FeatureSet& X, const std::vector<int>* columns, const std::vector<std::string>& labels);
+  std::map<std::string, double> chooseWeights(const FeatureSet& X, const std::vector<int>* columns,
+                                              const std::vector<std::string>& labels, const std::vector<int>& groups);
 
   ClassifierParams params_;
   std::vector<std::string> descriptors_, classes_;
