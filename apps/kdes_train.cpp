@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
       "Protocols: instance-lso, instance-acf, category, category-subsampled, greedy.\n"
       "Exit codes: 0 ok, 1 usage, 2 input error.");
   std::string dir, protocol, label, descriptors, report_dir, json_file, model_file, block_norm = "l2", block_weights, weight_grid;
+  std::string linear_svm = learning::linearImplementationName(pipeline::ClassifierParams().linear.implementation);
   int trials = 10, threads = 0, max_categories = 0;
   std::uint64_t seed = 1;
   bool combine = false, train_cv = false;
@@ -57,6 +58,10 @@ int main(int argc, char** argv) {
   app.add_flag("--train-cv", train_cv,
                "also score each method by cross-validation on the training frames only (one video held out at a time)");
   app.add_option("--threads", threads, "threads (0 = all cores)");
+  app.add_option("--linear-svm", linear_svm,
+                 "who solves the linear SVM (-s 1 -c 10): in-place (kdes, on the float features, liblinear's path), in-place-parallel (classes in parallel, own seeded orders) or liblinear")
+      ->check(CLI::IsMember({"in-place", "in-place-parallel", "liblinear"}))
+      ->capture_default_str();
   if (int rc = app::parse(app, argc, argv); rc >= 0) return rc;
   auto err = [](const std::string& m) { std::cerr << "kdes_train: " << m << "\n"; };
   if (threads > 0) omp_set_num_threads(threads);
@@ -131,6 +136,7 @@ int main(int argc, char** argv) {
   cp.seed = seed;
   cp.threads = threads;
   cp.linear.rand_seed = static_cast<unsigned>(seed);
+  cp.linear.implementation = learning::parseLinearImplementation(linear_svm);
   try {
     if (!store.config.contains("config")) throw std::runtime_error(store_path.string() + ": the store records no configuration");
     cp.power = pipeline::configFromJson(store.config.at("config")).power;
@@ -152,7 +158,9 @@ int main(int argc, char** argv) {
     eo.train_cv = train_cv;
     eo.log = [](const std::string& m) { std::cerr << m << "\n"; };
     try {
-      const eval::EvaluationReport rep = eval::evaluate(store, eo);
+      // Without a model to train afterwards the store's features may be consumed: the
+      // combination then trains on one design matrix built in their place (half the memory).
+      const eval::EvaluationReport rep = model_file.empty() ? eval::evaluate(std::move(store), eo) : eval::evaluate(store, eo);
       std::cout << eval::summaryTable(rep);
       if (!json_file.empty()) {
         io::writeFileAtomically(json_file, eval::toJson(rep).dump(2) + "\n");

@@ -1,7 +1,9 @@
 // liblinear training on 5000 x 14000 dense features (the size of 5000 frames of one
 // 1000-word EMK descriptor): our LinearSVM::fit (dense -> sparse nodes + train) against
 // liblinear's train() alone on prebuilt nodes, and against the text-file route of
-// liblinear-train (1000 x 14000, the file written once outside the timing).
+// liblinear-train (1000 x 14000, the file written once outside the timing); and the
+// in-place dual coordinate descent (LinearSVM's InPlace implementation, the same problem
+// and stopping rule on the float matrix where it is) on 1 and 2 threads.
 #include <benchmark/benchmark.h>
 #include <linear.h>
 #include <unistd.h>
@@ -46,6 +48,25 @@ void BM_LinearSVMFit(benchmark::State& state) {
   state.SetLabel(std::to_string(state.range(0)) + " x 14000, 10 classes, -s 1 -c 10");
 }
 BENCHMARK(BM_LinearSVMFit)->Arg(5000)->Arg(1000)->Unit(benchmark::kSecond)->Iterations(1);
+
+void BM_InPlaceFit(benchmark::State& state) {
+  Eigen::MatrixXf X;
+  std::vector<int> y;
+  synthetic(static_cast<int>(state.range(0)), 1, X, y);
+  kdes::learning::LinearSVMParams p;
+  // threads 0: InPlace (liblinear's orders, one class after another); else InPlaceParallel.
+  p.implementation = state.range(1) == 0 ? kdes::learning::LinearImplementation::InPlace
+                                         : kdes::learning::LinearImplementation::InPlaceParallel;
+  p.threads = static_cast<int>(state.range(1));
+  for (auto _ : state) {
+    kdes::learning::LinearSVM svm(p);
+    benchmark::DoNotOptimize(svm.fit(X, y));
+  }
+  state.SetLabel(std::to_string(state.range(0)) + " x 14000, 10 classes, " +
+                 (state.range(1) == 0 ? std::string("in-place")
+                                      : "in-place-parallel, " + std::to_string(state.range(1)) + " thread(s)"));
+}
+BENCHMARK(BM_InPlaceFit)->Args({5000, 0})->Args({5000, 1})->Args({5000, 2})->Args({1000, 0})->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 // Baseline 1: liblinear's train() on nodes built outside the timing (what any wrapper must call).
 void BM_LiblinearTrainOnly(benchmark::State& state) {

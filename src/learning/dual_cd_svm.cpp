@@ -15,7 +15,39 @@
 #include "kdes/core/sampling.h"
 
 namespace kdes::learning {
+
+GlibcRand::GlibcRand(unsigned seed) {
+  if (seed == 0) seed = 1;
+  long word = static_cast<std::int32_t>(seed);
+  state_[0] = static_cast<std::int32_t>(word);
+  for (int i = 1; i < 31; ++i) {  // state[i] = 16807 state[i-1] mod (2^31 - 1), Schrage's way
+    const long hi = word / 127773, lo = word % 127773;
+    word = 16807 * lo - 2836 * hi;
+    if (word < 0) word += 2147483647;
+    state_[i] = static_cast<std::int32_t>(word);
+  }
+  for (int k = 0; k < 310; ++k) (*this)();
+}
+
+int GlibcRand::operator()() {
+  const std::uint32_t v = static_cast<std::uint32_t>(state_[f_]) + static_cast<std::uint32_t>(state_[r_]);
+  state_[f_] = static_cast<std::int32_t>(v);
+  f_ = f_ + 1 == 31 ? 0 : f_ + 1;
+  r_ = r_ + 1 == 31 ? 0 : r_ + 1;
+  return static_cast<int>(v >> 1);
+}
+
 namespace {
+
+// The shuffle's draw in [0, n): liblinear's rand() % n, or the seeded generator's.
+struct CRandDraw {
+  GlibcRand& rng;
+  int operator()(int n) { return rng() % n; }
+};
+struct SeededDraw {
+  core::SeededRng rng;
+  int operator()(int n) { return static_cast<int>(rng.below(static_cast<std::uint64_t>(n))); }
+};
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -38,8 +70,9 @@ inline void axpy(const Problem& p, std::size_t i, double a, double* w) {
 }
 
 // One binary problem; ys[i] = +1 or -1; w (dim (+1)) is zeroed and receives the solution.
-DualCDStats solveBinary(const Problem& p, const std::vector<signed char>& ys, const DualCDParams& prm,
-                        std::uint64_t seed, double* w, std::size_t w_size) {
+template <typename Draw>
+DualCDStats solveBinary(const Problem& p, const std::vector<signed char>& ys, const DualCDParams& prm, Draw&& draw,
+                        double* w, std::size_t w_size) {
   const int l = static_cast<int>(ys.size());
   const double diag = prm.hinge ? 0.0 : 0.5 / prm.C;
   const double upper = prm.hinge ? prm.C : kInf;
@@ -50,13 +83,12 @@ DualCDStats solveBinary(const Problem& p, const std::vector<signed char>& ys, co
     QD[i] = diag + p.sqnorm[i];
     index[i] = i;
   }
-  core::SeededRng rng(seed);
   int active = l, iter = 0;
   double pg_max_old = kInf, pg_min_old = -kInf;
   while (iter < prm.max_iter) {
     double pg_max_new = -kInf, pg_min_new = kInf;
     for (int i = 0; i < active; ++i) {
-      const int j = i + static_cast<int>(rng.below(static_cast<std::uint64_t>(active - i)));
+      const int j = i + draw(active - i);
       std::swap(index[i], index[j]);
     }
     for (int s = 0; s < active; ++s) {
@@ -127,21 +159,28 @@ Eigen::MatrixXd trainDualCD(const Eigen::MatrixXf& X, const std::vector<Eigen::I
   if (columns.size() != y.size() || columns.empty())
     throw std::invalid_argument("trainDualCD: " + std::to_string(columns.size()) + " samples but " +
                                 std::to_string(y.size()) + " labels");
+  // Sample order: liblinear's train() groups the samples by class (label order, stable).
+  std::vector<std::size_t> order(columns.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  if (prm.order == DualCDOrder::Liblinear)
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return y[a] < y[b]; });
   Problem p;
   p.dim = static_cast<std::size_t>(X.rows());
   p.bias = prm.bias;
   p.x.resize(columns.size());
   p.sqnorm.resize(columns.size());
-  for (std::size_t i = 0; i < columns.size(); ++i) {
+  for (std::size_t k = 0; k < columns.size(); ++k) {
+    const std::size_t i = order[k];
     if (columns[i] < 0 || columns[i] >= X.cols())
       throw std::invalid_argument("trainDualCD: column " + std::to_string(columns[i]) + " is outside the " +
                                   std::to_string(X.cols()) + " columns");
     if (y[i] < 0 || y[i] >= K)
       throw std::invalid_argument("trainDualCD: class " + std::to_string(y[i]) + " is outside [0, " +
                                   std::to_string(K) + ")");
-    p.x[i] = X.data() + columns[i] * X.rows();
+    p.x[k] = X.data() + columns[i] * X.rows();
   }
-#pragma omp parallel for schedule(static) num_threads(prm.threads > 0 ? prm.threads : omp_get_max_threads())
+  const int threads = prm.threads > 0 ? prm.threads : omp_get_max_threads();
+#pragma omp parallel for schedule(static) num_threads(threads)
   for (long i = 0; i < static_cast<long>(columns.size()); ++i) {
     p.sqnorm[i] = core::squaredNormFloat(p.x[i], p.dim) + (prm.bias >= 0 ? prm.bias * prm.bias : 0.0);
   }
@@ -149,12 +188,20 @@ Eigen::MatrixXd trainDualCD(const Eigen::MatrixXf& X, const std::vector<Eigen::I
   const auto w_size = static_cast<Eigen::Index>(p.dim) + (prm.bias >= 0 ? 1 : 0);
   Eigen::MatrixXd W(w_size, nr_w);
   std::vector<DualCDStats> st(static_cast<std::size_t>(nr_w));
-#pragma omp parallel for schedule(dynamic, 1) num_threads(prm.threads > 0 ? prm.threads : omp_get_max_threads())
-  for (int c = 0; c < nr_w; ++c) {
-    std::vector<signed char> ys(y.size());
-    for (std::size_t i = 0; i < y.size(); ++i) ys[i] = y[i] == c ? 1 : -1;
-    st[c] = solveBinary(p, ys, prm, core::deriveSeed(prm.seed, static_cast<std::uint64_t>(c)), W.col(c).data(),
-                        static_cast<std::size_t>(w_size));
+  auto signs = [&](int c) {
+    std::vector<signed char> ys(order.size());
+    for (std::size_t k = 0; k < order.size(); ++k) ys[k] = y[order[k]] == c ? 1 : -1;
+    return ys;
+  };
+  if (prm.order == DualCDOrder::Liblinear) {
+    GlibcRand rng(static_cast<unsigned>(prm.seed));  // one stream through the classes in turn
+    for (int c = 0; c < nr_w; ++c)
+      st[c] = solveBinary(p, signs(c), prm, CRandDraw{rng}, W.col(c).data(), static_cast<std::size_t>(w_size));
+  } else {
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+    for (int c = 0; c < nr_w; ++c)
+      st[c] = solveBinary(p, signs(c), prm, SeededDraw{core::SeededRng(core::deriveSeed(prm.seed, static_cast<std::uint64_t>(c)))},
+                          W.col(c).data(), static_cast<std::size_t>(w_size));
   }
   if (stats) *stats = std::move(st);
   return W;

@@ -21,6 +21,8 @@ std::string linearImplementationName(LinearImplementation impl) {
       return "liblinear";
     case LinearImplementation::InPlace:
       return "in-place";
+    case LinearImplementation::InPlaceParallel:
+      return "in-place-parallel";
   }
   throw std::invalid_argument("unknown linear SVM implementation " + std::to_string(static_cast<int>(impl)));
 }
@@ -28,8 +30,9 @@ std::string linearImplementationName(LinearImplementation impl) {
 LinearImplementation parseLinearImplementation(const std::string& name) {
   if (name == "liblinear") return LinearImplementation::Liblinear;
   if (name == "in-place") return LinearImplementation::InPlace;
+  if (name == "in-place-parallel") return LinearImplementation::InPlaceParallel;
   throw std::invalid_argument("linear SVM implementation \"" + name +
-                              "\" is not one this kdes has (liblinear, in-place)");
+                              "\" is not one this kdes has (liblinear, in-place, in-place-parallel)");
 }
 
 double defaultLinearEps(LinearSolver solver) {
@@ -56,10 +59,11 @@ LinearSVM::LinearSVM(LinearSVMParams params) : params_(params) {
     throw std::invalid_argument("LinearSVM: C must be > 0, got " + std::to_string(params_.C));
   if (params_.eps < 0) throw std::invalid_argument("LinearSVM: eps must be >= 0");
   if (params_.implementation != LinearImplementation::Liblinear &&
-      params_.implementation != LinearImplementation::InPlace)
+      params_.implementation != LinearImplementation::InPlace &&
+      params_.implementation != LinearImplementation::InPlaceParallel)
     throw std::invalid_argument("LinearSVM: unknown implementation " +
                                 std::to_string(static_cast<int>(params_.implementation)));
-  if (params_.implementation == LinearImplementation::InPlace &&
+  if (params_.implementation != LinearImplementation::Liblinear &&
       params_.solver != LinearSolver::L2R_L2LOSS_SVC_DUAL && params_.solver != LinearSolver::L2R_L1LOSS_SVC_DUAL)
     throw std::invalid_argument("LinearSVM: the in-place implementation solves -s 1 and -s 3 only, not -s " +
                                 std::to_string(s) + " (use the liblinear implementation)");
@@ -75,7 +79,7 @@ const TrainingReport& LinearSVM::fit(const Eigen::MatrixXf& X, const std::vector
 const TrainingReport& LinearSVM::fit(const Eigen::MatrixXf& X, const std::vector<Eigen::Index>& columns,
                                      const std::vector<int>& labels) {
   detail::checkTrainingData("LinearSVM::fit", X, columns, labels);
-  if (params_.implementation == LinearImplementation::InPlace) return fitInPlace(X, columns, labels);
+  if (params_.implementation != LinearImplementation::Liblinear) return fitInPlace(X, columns, labels);
   std::vector<feature_node> nodes;
   std::vector<feature_node*> rows;
   detail::denseToNodes(X, params_.bias, nodes, rows, &columns);
@@ -144,6 +148,7 @@ const TrainingReport& LinearSVM::fitInPlace(const Eigen::MatrixXf& X, const std:
   dp.bias = params_.bias;
   dp.seed = params_.rand_seed;
   dp.threads = params_.threads;
+  dp.order = params_.implementation == LinearImplementation::InPlace ? DualCDOrder::Liblinear : DualCDOrder::PerClass;
   std::vector<DualCDStats> stats;
   LinearSVMModel m;
   m.W = trainDualCD(X, columns, y, static_cast<int>(order.size()), dp, &stats);

@@ -46,7 +46,8 @@ LinearSVM loadLinearSVM(const io::ModelArchive& a, const std::string& g) {
     p.rand_seed = f.get<unsigned>("rand_seed");
     // Files written before the in-place solver have no key: liblinear trained them. A
     // name this build does not know (a newer kdes's solver) is an error, not a guess.
-    if (f.has("implementation")) p.implementation = parseLinearImplementation(f.get<std::string>("implementation"));
+    p.implementation = f.has("implementation") ? parseLinearImplementation(f.get<std::string>("implementation"))
+                                               : LinearImplementation::Liblinear;
     f.finish();
   } catch (const std::invalid_argument& e) {
     io::badGroup(a, g, e.what());

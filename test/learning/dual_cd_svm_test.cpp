@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <random>
 
 #include "kdes/core/dense_dot.h"
@@ -182,7 +183,7 @@ TEST(DualCDSVM, AgreesWithLiblinearAtTheDefaultTolerance) {
   std::vector<int> y, yt;
   blobs(60, 6, 80, 0.5f, 4, X, y);
   blobs(60, 6, 80, 0.5f, 5, Xt, yt);
-  const LinearSVM ours = fit(X, y, LinearImplementation::InPlace, 0);
+  const LinearSVM ours = fit(X, y, LinearImplementation::InPlaceParallel, 0);
   const LinearSVM ref = fit(X, y, LinearImplementation::Liblinear, 0);
   const LinearSVM exact = fit(X, y, LinearImplementation::Liblinear, 1e-3);  // near the optimum
   const Eigen::VectorXd po = primal(ours, X, y, false), pr = primal(ref, X, y, false),
@@ -193,13 +194,39 @@ TEST(DualCDSVM, AgreesWithLiblinearAtTheDefaultTolerance) {
   EXPECT_LE(disagreements(ours.predict(Xt), ref.predict(Xt)), static_cast<int>(yt.size()) / 100 + 1);
 }
 
+TEST(GlibcRand, IsTheCLibrarysRand) {
+  for (unsigned seed : {1u, 0u, 42u, 20111u, 4000000000u}) {
+    std::srand(seed);
+    kdes::learning::GlibcRand r(seed);
+    for (int k = 0; k < 2000; ++k) ASSERT_EQ(r(), std::rand()) << "seed " << seed << ", draw " << k;
+  }
+}
+
+// InPlace follows liblinear's path (its sample order and rand() stream): at the package's
+// setting, where both stop early, the weights still agree to rounding, and so do the
+// predictions; the per-class orders (InPlaceParallel) stop elsewhere within eps.
+TEST(DualCDSVM, FollowsLiblinearsPath) {
+  Eigen::MatrixXf X, Xt;
+  std::vector<int> y, yt;
+  blobs(60, 6, 80, 0.5f, 4, X, y, {3, 1, 7, 2, 9, 5});
+  blobs(60, 6, 80, 0.5f, 5, Xt, yt, {3, 1, 7, 2, 9, 5});
+  const LinearSVM ours = fit(X, y, LinearImplementation::InPlace, 0);
+  const LinearSVM ref = fit(X, y, LinearImplementation::Liblinear, 0);
+  const LinearSVM par = fit(X, y, LinearImplementation::InPlaceParallel, 0);
+  EXPECT_EQ(ours.model().labels, ref.model().labels);
+  EXPECT_LT(relDiff(ours.model().W, ref.model().W), 1e-9);
+  EXPECT_EQ(ours.predict(Xt), ref.predict(Xt));
+  EXPECT_GT(relDiff(par.model().W, ref.model().W), 1e-6);  // another path
+}
+
 TEST(DualCDSVM, IdenticalForAnyThreadCountAndInPlaceColumns) {
   Eigen::MatrixXf X;
   std::vector<int> y;
   blobs(33, 7, 40, 0.5f, 6, X, y);
-  const LinearSVM one = fit(X, y, LinearImplementation::InPlace, 0, LinearSolver::L2R_L2LOSS_SVC_DUAL, -1, 1);
+  const auto par = LinearImplementation::InPlaceParallel;
+  const LinearSVM one = fit(X, y, par, 0, LinearSolver::L2R_L2LOSS_SVC_DUAL, -1, 1);
   for (int t : {2, 3, 5}) {
-    const LinearSVM many = fit(X, y, LinearImplementation::InPlace, 0, LinearSolver::L2R_L2LOSS_SVC_DUAL, -1, t);
+    const LinearSVM many = fit(X, y, par, 0, LinearSolver::L2R_L2LOSS_SVC_DUAL, -1, t);
     EXPECT_EQ(many.model().W, one.model().W) << t << " threads";
   }
   // Training on listed columns of a bigger matrix = training on a copy of them.
@@ -211,12 +238,14 @@ TEST(DualCDSVM, IdenticalForAnyThreadCountAndInPlaceColumns) {
   }
   Eigen::MatrixXf copy(X.rows(), static_cast<Eigen::Index>(cols.size()));
   for (std::size_t k = 0; k < cols.size(); ++k) copy.col(static_cast<Eigen::Index>(k)) = X.col(cols[k]);
-  LinearSVMParams p;
-  p.implementation = LinearImplementation::InPlace;
-  LinearSVM a(p), b(p);
-  a.fit(X, cols, ysub);
-  b.fit(copy, ysub);
-  EXPECT_EQ(a.model().W, b.model().W);
+  for (auto impl : {LinearImplementation::InPlace, par}) {
+    LinearSVMParams p;
+    p.implementation = impl;
+    LinearSVM a(p), b(p);
+    a.fit(X, cols, ysub);
+    b.fit(copy, ysub);
+    EXPECT_EQ(a.model().W, b.model().W);
+  }
   // Liblinear on listed columns = liblinear on the copy, too.
   LinearSVM c, d;
   c.fit(X, cols, ysub);

@@ -1,4 +1,4 @@
-// LinearSVM over liblinear: separable data learned perfectly, the same model and
+// LinearSVM (liblinear, and the in-place default): separable data learned perfectly, the same model and
 // predictions as Debian's liblinear-train / liblinear-predict, exact save/load, silent
 // libraries with captured convergence warnings.
 #include "kdes/learning/linear_svm.h"
@@ -115,6 +115,7 @@ TEST(LinearSVM, OtherSolversAreSelectable) {
     LinearSVMParams p;
     p.solver = s;
     p.C = 1;
+    p.implementation = kdes::learning::LinearImplementation::Liblinear;  // the other solvers are liblinear's
     LinearSVM svm(p);
     svm.fit(X, y);
     EXPECT_EQ(svm.predict(X), y) << "solver " << static_cast<int>(s);
@@ -142,7 +143,9 @@ TEST(LinearSVM, MatchesLiblinearCommandLineTools) {
   const std::vector<int> theirs = readLabels(out);
   ASSERT_EQ(theirs.size(), yt.size());
 
-  LinearSVM svm;
+  LinearSVMParams lib;
+  lib.implementation = kdes::learning::LinearImplementation::Liblinear;
+  LinearSVM svm(lib);
   svm.fit(X, y);
   const std::vector<int> ours = svm.predict(Xt);
   EXPECT_EQ(ours, theirs);
@@ -152,6 +155,12 @@ TEST(LinearSVM, MatchesLiblinearCommandLineTools) {
   // Same weights: the same computation (the tool prints them with 16-17 digits).
   const Eigen::MatrixXd W = readLiblinearWeights(model, 30, 5);
   EXPECT_LT((W - svm.model().W).cwiseAbs().maxCoeff(), 1e-14 * svm.model().W.cwiseAbs().maxCoeff());
+  // The default (in-place, liblinear's path) gives the tool's predictions and its weights
+  // to rounding (float x double dot products summed in another order).
+  LinearSVM def;
+  def.fit(X, y);
+  EXPECT_EQ(def.predict(Xt), theirs);
+  EXPECT_LT((W - def.model().W).cwiseAbs().maxCoeff(), 1e-9 * W.cwiseAbs().maxCoeff());
 }
 
 TEST(LinearSVM, SaveLoadGivesIdenticalDecisions) {
@@ -234,6 +243,7 @@ TEST(LinearSVM, LibraryIsSilentAndNonConvergenceIsReported) {
   LinearSVMParams p;
   p.C = 1e6;
   p.eps = 1e-12;  // unreachable: the dual solver stops at its iteration limit
+  p.implementation = kdes::learning::LinearImplementation::Liblinear;  // the library's printing
   LinearSVM svm(p);
   testing::internal::CaptureStdout();
   testing::internal::CaptureStderr();

@@ -22,20 +22,40 @@
 // Several classes: one-vs-rest, class c against the rest for every c (K > 2), or a single
 // problem with class 0 as +1 (K == 2), as liblinear does.
 //
-// The random order. liblinear draws it from the C library's rand(), one global stream
-// through all the classes in turn, so class c's orders depend on how many iterations
-// classes 0..c-1 took: classes could not be solved in parallel and still agree with it.
-// Here each class draws from its own core::SeededRng seeded with
-// core::deriveSeed(seed, c), so the classes are solved in parallel (OpenMP, `threads`)
-// and the result is identical for any thread count. The solution therefore is not
-// liblinear's bit for bit: both stop within eps of the same unique optimum (the primal
-// is strictly convex), so weights agree to the stopping tolerance, and exactly in the
-// limit eps -> 0 (the tests compare both ways).
+// The random order (DualCDParams::order):
+//   Liblinear (default)  liblinear's own: the samples grouped by class in label order (as
+//            its train() permutes them), the classes solved one after another, and every
+//            shuffle drawn from one stream of the C library's rand() after srand(seed)
+//            (glibc's additive generator, reimplemented here: GlibcRand, tested against
+//            std::rand). The path is liblinear's; the result differs from it only by the
+//            rounding of the dot products (float x double with 4-lane sums here, a
+//            sequential double sum in liblinear), which can tip a near-tie shrinking
+//            decision, so weights agree to the stopping tolerance and usually far closer.
+//   PerClass  class c draws from its own core::SeededRng(core::deriveSeed(seed, c)), so the
+//            classes are solved in parallel (OpenMP, `threads`), identical for any thread
+//            count; not liblinear's path (its one rand() stream runs through the classes in
+//            turn, so class c's orders depend on how many iterations classes 0..c-1 took,
+//            which forbids solving them at once). Both stop within eps of the same unique
+//            optimum (the primal is strictly convex).
 #include <Eigen/Core>
 #include <cstdint>
 #include <vector>
 
 namespace kdes::learning {
+
+/// glibc's rand() after srand(seed) (the TYPE_3 additive feedback generator, degree 31,
+/// separation 3, seeded by the Park-Miller recurrence and 310 discarded outputs).
+class GlibcRand {
+ public:
+  explicit GlibcRand(unsigned seed);
+  int operator()();  ///< the next value in [0, 2^31)
+
+ private:
+  std::int32_t state_[31];
+  int f_ = 3, r_ = 0;
+};
+
+enum class DualCDOrder { Liblinear, PerClass };
 
 struct DualCDParams {
   double C = 10;           ///< liblinear -c
@@ -43,8 +63,9 @@ struct DualCDParams {
   bool hinge = false;      ///< false: L2 loss (-s 1); true: L1 loss (-s 3)
   double bias = -1;        ///< < 0: no bias term; >= 0: an extra constant feature
   int max_iter = 1000;     ///< liblinear 2.3's limit
-  std::uint64_t seed = 1;  ///< the random orders (see above)
-  int threads = 0;         ///< classes solved at once; 0 = OpenMP's default
+  std::uint64_t seed = 1;  ///< the random orders (see above); Liblinear: srand's seed
+  DualCDOrder order = DualCDOrder::Liblinear;
+  int threads = 0;         ///< PerClass: classes solved at once (0 = OpenMP's default)
 };
 
 /// One entry per binary problem.

@@ -11,11 +11,13 @@
 //
 // Implementation (LinearSVMParams::implementation):
 //   InPlace    kdes's own dual coordinate descent (learning/dual_cd_svm.h) for -s 1 and
-//              -s 3: the same problem, algorithm and stopping rule as liblinear, trained
-//              on the float32 matrix where it is (no copy: memory = the features + the
-//              weights), classes in parallel (`threads`), its own seeded random orders
-//              (so weights agree with liblinear's within the stopping tolerance, not bit
-//              for bit; see dual_cd_svm.h).
+//              -s 3: the same problem, algorithm, stopping rule and random orders (the
+//              C library's rand() after srand(rand_seed), samples grouped by class) as
+//              liblinear, trained on the float32 matrix where it is (no copy: memory =
+//              the features + the weights), classes one after another.
+//   InPlaceParallel  the same solver with per-class seeded orders, classes in parallel
+//              (`threads`), identical for any thread count; weights agree with
+//              liblinear's within the stopping tolerance, not along its path.
 //   Liblinear  the library itself (any solver): the matrix is converted to its sparse
 //              nodes first (below), one class after another, rand() seeded as liblinear-train.
 // Model files record which one trained them ("implementation"); both predict the same way.
@@ -54,9 +56,10 @@ enum class LinearSolver : int {
 /// Who solves the problem (see above).
 enum class LinearImplementation : int {
   Liblinear = 0,  ///< liblinear itself ("liblinear")
-  InPlace = 1,    ///< kdes's dual coordinate descent on the float matrix ("in-place")
+  InPlace = 1,    ///< kdes's dual coordinate descent on the float matrix, liblinear's orders ("in-place")
+  InPlaceParallel = 2,  ///< the same, per-class orders, classes in parallel ("in-place-parallel")
 };
-/// "liblinear" / "in-place".
+/// "liblinear" / "in-place" / "in-place-parallel".
 std::string linearImplementationName(LinearImplementation impl);
 /// The inverse; throws std::invalid_argument naming the known ones.
 LinearImplementation parseLinearImplementation(const std::string& name);
@@ -76,8 +79,9 @@ struct LinearSVMParams {
   double eps = 0;    ///< stopping tolerance; 0 = liblinear-train's default for the solver
   unsigned rand_seed = 1;
   bool verbose = false;  ///< echo liblinear's output to stderr
-  LinearImplementation implementation = LinearImplementation::Liblinear;
-  int threads = 0;  ///< InPlace: classes solved at once (0 = OpenMP's default); results do not depend on it
+  /// Default InPlace: liblinear's answer (its path, to rounding) on the float matrix in place.
+  LinearImplementation implementation = LinearImplementation::InPlace;
+  int threads = 0;  ///< InPlaceParallel: classes solved at once (0 = OpenMP's default); results do not depend on it
 };
 
 /// What is learned (saved in model files).
