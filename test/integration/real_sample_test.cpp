@@ -135,6 +135,37 @@ TEST_F(RealSample, DepthDescriptorsMatchOrBeatTheReference) {
   EXPECT_GE(acc.at("joint"), kMinJoint);
 }
 
+// The in-place linear SVM (the default: liblinear's path on the float matrix) predicts what
+// liblinear itself predicts: every method's correct test images within one (issue 14), and
+// the per-class seeded, parallel variant within its stopping tolerance (two images).
+TEST_F(RealSample, InPlaceLinearSVMPredictsAsLiblinear) {
+  auto correct = [](learning::LinearImplementation impl) {
+    eval::EvaluationOptions eo;
+    eo.protocol = "instance-lso";
+    eo.descriptors = {"depth-gradient", "depth-lbp", "size", "spin"};
+    eo.combine = true;
+    eo.classifier.threads = 2;
+    eo.classifier.linear.implementation = impl;
+    eo.log = [](const std::string&) {};
+    const eval::EvaluationReport rep = eval::evaluate(*store_, eo);
+    std::map<std::string, Eigen::MatrixXi> out;
+    for (const auto& r : rep.results) out[r.name] = r.confusion.counts;
+    return out;
+  };
+  const auto lib = correct(learning::LinearImplementation::Liblinear);
+  const auto ours = correct(learning::LinearImplementation::InPlace);
+  const auto par = correct(learning::LinearImplementation::InPlaceParallel);
+  ASSERT_EQ(lib.size(), 5u);
+  for (const auto& [name, c] : lib) {
+    const int ok = c.trace(), o = ours.at(name).trace(), p = par.at(name).trace();
+    std::cout << "  " << name << ": liblinear " << ok << ", in-place " << o << ", in-place-parallel " << p
+              << " correct of " << c.sum() << "\n";
+    EXPECT_LE(std::abs(o - ok), 1) << name;
+    EXPECT_LE((ours.at(name) - c).cwiseAbs().sum(), 2) << name << ": more than one test image moved";
+    EXPECT_LE(std::abs(p - ok), 2) << name;
+  }
+}
+
 TEST_F(RealSample, L2BlockNormalizationCostsNothingOnJointDepth) {
   const double l2 = evaluate("l2").at("joint");
   const double none = evaluate("none").at("joint");
