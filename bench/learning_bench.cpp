@@ -41,11 +41,13 @@ void BM_LinearSVMFit(benchmark::State& state) {
   Eigen::MatrixXf X;
   std::vector<int> y;
   synthetic(static_cast<int>(state.range(0)), 1, X, y);
+  kdes::learning::LinearSVMParams p;  // -s 1 -c 10, no bias, through liblinear
+  p.implementation = kdes::learning::LinearImplementation::Liblinear;
   for (auto _ : state) {
-    kdes::learning::LinearSVM svm;  // -s 1 -c 10, no bias
+    kdes::learning::LinearSVM svm(p);
     benchmark::DoNotOptimize(svm.fit(X, y));
   }
-  state.SetLabel(std::to_string(state.range(0)) + " x 14000, 10 classes, -s 1 -c 10");
+  state.SetLabel(std::to_string(state.range(0)) + " x 14000, 10 classes, -s 1 -c 10, liblinear");
 }
 BENCHMARK(BM_LinearSVMFit)->Arg(5000)->Arg(1000)->Unit(benchmark::kSecond)->Iterations(1);
 
