@@ -326,7 +326,7 @@ void ObjectClassifier::fitLinear(const Eigen::MatrixXf& D, const std::vector<Eig
   linear_ = learning::LinearSVM(lp);
   // The in-place implementation reads D (or its listed columns) where it is.
   const auto& rep = columns ? linear_.fit(D, *columns, y) : linear_.fit(D, y);
-  for (const auto& w : rep.warnings) notes_.push_back("liblinear: " + w);
+  for (const auto& w : rep.warnings) notes_.push_back("linear svm (" + learning::linearImplementationName(lp.implementation) + "): " + w);
 }
 
 bool ObjectClassifier::fixedDesign(const std::vector<std::string>& descriptors) const {
