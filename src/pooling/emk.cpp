@@ -28,20 +28,27 @@ void serialBlas() {
   std::call_once(once, [] { openblas_set_num_threads(1); });
 }
 
-// k (K x n, column-major, leading dimension K) = words^T X, then the exp pass per column;
+// k (K x n, column-major, leading dimension K): k(x_j, b_k) = exp(-gamma ||x_j - b_k||^2),
+// the squared distances formed in double (emk.h, Precision), the exponentials in float;
 // best[j] (if non-null) receives each column's first argmax.
-void wordKernelsInto(const Eigen::MatrixXf& words, const Eigen::VectorXf& word_sqnorms,
-                     const float* X, Eigen::Index n, float gamma, float* k, int* best) {
+void wordKernelsInto(const Eigen::MatrixXd& words, const Eigen::VectorXd& word_sqnorms, const float* X, Eigen::Index n,
+                     float gamma, float* k, int* best) {
   const auto d = static_cast<int>(words.rows());
   const auto K = static_cast<int>(words.cols());
   if (n == 0) return;
   serialBlas();
-  cblas_sgemm(CblasColMajor, CblasTrans, CblasNoTrans, K, static_cast<int>(n), d, 1.f,
-              words.data(), d, X, d, 0.f, k, K);
+  const Eigen::MatrixXd Xd = Eigen::Map<const Eigen::MatrixXf>(X, d, n).cast<double>();
+  Eigen::MatrixXd dots(K, n);
+  cblas_dgemm(CblasColMajor, CblasTrans, CblasNoTrans, K, static_cast<int>(n), d, 1.0, words.data(), d, Xd.data(), d,
+              0.0, dots.data(), K);
+  std::vector<float> d2(static_cast<std::size_t>(K));
   for (Eigen::Index j = 0; j < n; ++j) {
-    const Eigen::Map<const Eigen::VectorXf> x(X + j * d, d);
-    const int b = detail::wordKernelColumn(k + j * K, word_sqnorms.data(), x.squaredNorm(),
-                                           gamma, static_cast<std::size_t>(K));
+    const double xn = Xd.col(j).squaredNorm();
+    for (int w = 0; w < K; ++w) d2[w] = static_cast<float>(std::max(word_sqnorms[w] + xn - 2.0 * dots(w, j), 0.0));
+    // wordKernelColumn computes exp(-gamma max(n_w + xn - 2 c_w, 0)): with n = d2 and c = xn = 0, exp(-gamma d2).
+    float* col = k + j * K;
+    std::fill(col, col + K, 0.f);
+    const int b = detail::wordKernelColumn(col, d2.data(), 0.f, gamma, static_cast<std::size_t>(K));
     if (best) best[j] = b;
   }
 }
@@ -149,7 +156,9 @@ void EMK::setModel(EMKModel model) {
         ", ridge " + std::to_string(model.ridge) + " but the configuration says gamma " +
         std::to_string(params_.gamma) + ", ridge " + std::to_string(params_.ridge));
   model_ = std::move(model);
-  word_sqnorms_ = model_.words.colwise().squaredNorm().transpose();
+  words_d_ = model_.words.cast<double>();
+  G_d_ = model_.G.cast<double>();
+  word_sqnorms_d_ = words_d_.colwise().squaredNorm().transpose();
 }
 
 const EMKModel& EMK::model() const {
@@ -163,8 +172,8 @@ Eigen::MatrixXf EMK::wordKernels(const Eigen::MatrixXf& X) const {
     throw std::invalid_argument("EMK: descriptors have dimension " + std::to_string(X.rows()) +
                                 ", the codebook " + std::to_string(m.words.rows()));
   Eigen::MatrixXf k(m.words.cols(), X.cols());
-  // ||x - b||^2 = ||x||^2 + ||b||^2 - 2 x.b, clamped at 0 against rounding.
-  wordKernelsInto(m.words, word_sqnorms_, X.data(), X.cols(), static_cast<float>(params_.gamma),
+  // ||x - b||^2 = ||x||^2 + ||b||^2 - 2 x.b in double, clamped at 0 against rounding.
+  wordKernelsInto(words_d_, word_sqnorms_d_, X.data(), X.cols(), static_cast<float>(params_.gamma),
                   k.data(), nullptr);
   return k;
 }
@@ -203,7 +212,7 @@ Eigen::VectorXf EMK::pool(const LocalDescriptors& d) const {
   // (first maximum) and its kernel value.
   Eigen::MatrixXf kz(K, n);
   std::vector<int> best_word(static_cast<std::size_t>(n));
-  wordKernelsInto(m.words, word_sqnorms_, X, n, static_cast<float>(params_.gamma), kz.data(),
+  wordKernelsInto(words_d_, word_sqnorms_d_, X, n, static_cast<float>(params_.gamma), kz.data(),
                   best_word.data());
   std::vector<float> best_value;
   if (params_.strongest_per_word) {
@@ -258,19 +267,19 @@ Eigen::VectorXf EMK::pool(const LocalDescriptors& d) const {
     first_cell += p * p;
   }
 
-  // Weighted cell means of the word kernels, accumulated straight into the feature
-  // (cell c = column c of a K x cells matrix), then F = G * means in place (upper
-  // triangular BLAS product).
-  Eigen::Map<Eigen::MatrixXf> F(feature.data(), K, numCells());
+  // Weighted cell means of the word kernels (cell c = column c of a K x cells matrix),
+  // then F = G * means (upper triangular BLAS product), both in double: G's entries are
+  // near 1000 and its product cancels to O(1) (emk.h, Precision).
+  Eigen::MatrixXd F = Eigen::MatrixXd::Zero(K, numCells());
   for (Eigen::Index j = 0; j < n; ++j)
     for (std::size_t l = 0; l < levels; ++l) {
       const float a = weight[l * n + j];
-      if (a != 0.f) F.col(cell[l * n + j]).noalias() += a * kz.col(j);
+      if (a != 0.f) F.col(cell[l * n + j]).noalias() += static_cast<double>(a) * kz.col(j).cast<double>();
     }
   serialBlas();
-  cblas_strmm(CblasColMajor, CblasLeft, CblasUpper, CblasNoTrans, CblasNonUnit,
-              static_cast<int>(K), numCells(), 1.f, m.G.data(), static_cast<int>(K),
-              feature.data(), static_cast<int>(K));
+  cblas_dtrmm(CblasColMajor, CblasLeft, CblasUpper, CblasNoTrans, CblasNonUnit, static_cast<int>(K), numCells(), 1.0,
+              G_d_.data(), static_cast<int>(K), F.data(), static_cast<int>(K));
+  feature = Eigen::Map<const Eigen::VectorXd>(F.data(), F.size()).cast<float>();
   return feature;
 }
 

@@ -30,6 +30,7 @@ const std::vector<std::string> kFrames = {"apple_1_1_1",  "apple_1_2_1",      "a
                                           "cell_phone_1_1_1", "cereal_box_1_1_1", "pliers_1_2_1", "soda_can_1_1_1"};
 
 fs::path golden() { return kdes::test::sharedReference() / "golden"; }
+fs::path goldenDepthOnly() { return kdes::test::sharedReference() / "golden-depthonly"; }
 
 std::vector<char> readBytes(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);
@@ -49,14 +50,14 @@ struct Golden {
   std::vector<double> x, y;
 };
 
-Golden loadGolden(const std::string& frame, const std::string& name, int dim) {
+Golden loadGolden(const std::string& frame, const std::string& name, int dim, const fs::path& root = golden()) {
   Golden g;
-  std::ifstream js(golden() / frame / (name + ".json"));
+  std::ifstream js(root / frame / (name + ".json"));
   const auto j = nlohmann::json::parse(js);
   g.x = j["x"].get<std::vector<double>>();
   g.y = j["y"].get<std::vector<double>>();
   const int n = static_cast<int>(g.x.size());
-  const auto b = readBytes(golden() / frame / (name + ".bin"));
+  const auto b = readBytes(root / frame / (name + ".bin"));
   EXPECT_EQ(b.size(), sizeof(float) * dim * n);
   g.F.resize(dim, n);
   std::memcpy(g.F.data(), b.data(), std::min(b.size(), sizeof(float) * dim * n));
@@ -64,11 +65,11 @@ Golden loadGolden(const std::string& frame, const std::string& name, int dim) {
 }
 
 // The frame's cloud exactly as the reference builds it: the offsets swapped.
-Cloud::Ptr referenceCloud(const std::string& frame) {
+Cloud::Ptr referenceCloud(const std::string& frame, const std::string& data = "rgbd-object-sample") {
   const std::string stem = frame;
   const std::string inst = frame.substr(0, frame.rfind('_', frame.rfind('_') - 1));
   const std::string cat = inst.substr(0, inst.rfind('_'));
-  const fs::path dir = kdes::test::sharedData("rgbd-object-sample") / cat / inst;
+  const fs::path dir = kdes::test::sharedData(data) / cat / inst;
   const auto f = kdes::io::loadFrame(kdes::io::FramePaths::forCrop(dir.string(), stem));
   // _loc.txt holds (x, y) 1-based; the reference uses y as the column offset and x as the row one.
   const cv::Point swapped(f.top_left.y + 1, f.top_left.x + 1);
@@ -214,4 +215,120 @@ TEST_F(CloudParity, LearnedProjectionsSpanTheReferenceSubspaces) {
   const double diff = (Ep.transpose() * Ep - Rp.transpose() * Rp).norm() / std::sqrt(200.0);
   std::cout << "[ spin projection ] || P_kdes - P_ref ||_F / sqrt(200) = " << diff << "\n";
   EXPECT_LT(diff, 1e-6);
+}
+
+// ---------------------------------------------------------------------------------------
+// Depth-only frames (../shared/reference/golden-depthonly): masked _depthcrop.png (every
+// background and border pixel 0), no colour and no _maskcrop.png. The reference keeps only
+// grid points on the object, samples the size points among the object's points only, and
+// returns no patch at all on some thin objects.
+
+namespace {
+
+const std::vector<std::string> kDepthOnlyFrames = {"apple_1_1_1", "cereal_box_5_1_1", "coffee_mug_1_1_6",
+                                                   "toothbrush_1_1_1"};
+
+class DepthOnlyParity : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(fs::exists(goldenDepthOnly() / "index.json")) << goldenDepthOnly() << " is missing";
+    ASSERT_TRUE(fs::exists(kdes::test::sharedData("rgbd-object-depthonly-sample")))
+        << kdes::test::sharedData("rgbd-object-depthonly-sample") << " is missing";
+  }
+  static Cloud::Ptr cloud(const std::string& frame) { return referenceCloud(frame, "rgbd-object-depthonly-sample"); }
+};
+
+}  // namespace
+
+TEST_F(DepthOnlyParity, SizeMatchesGoldenOnMaskedCrops) {
+  auto Eref = std::make_shared<kdes::core::KernelPCAProjection>(
+      kdes::core::projectionFromMatrix(loadF64(golden() / "params" / "sizekdes_eigvectors_50x100_f64.bin", 50, 100)));
+  double worst = 0, worst_gram_own = 0, worst_rand = 0;
+  for (const auto& frame : kDepthOnlyFrames) {
+    const auto c = cloud(frame);
+    const Golden g = loadGolden(frame, "pcloud_sizekdes_det", 50, goldenDepthOnly());
+    const Golden gr = loadGolden(frame, "pcloud_sizekdes", 50, goldenDepthOnly());
+    ASSERT_EQ(g.x, gr.x) << frame;
+    kdes::SizeKDES<pcl::PointXYZRGB> f;
+    f.setInputCloud(c);
+    f.setMaxPoints(0);
+    f.setProjection(Eref);
+    pcl::PointCloud<kdes::SizeKDESSignature50> out;
+    f.compute(out);
+    expectSamePositions(f, g, frame);
+    EXPECT_TRUE(out.is_dense) << frame << ": every kept grid point is described";
+    const Eigen::MatrixXf M = asMatrix(out);
+    ASSERT_EQ(M.cols(), g.F.cols()) << frame;
+    const double err = (M - g.F).cwiseAbs().maxCoeff() / g.F.cwiseAbs().maxCoeff();
+    worst = std::max(worst, err);
+    EXPECT_LT(err, 1e-5) << frame;
+    kdes::SizeKDES<pcl::PointXYZRGB> own;
+    own.setInputCloud(c);
+    own.setMaxPoints(0);
+    own.compute(out);
+    const double gram = relGram(asMatrix(out).topRows(20), g.F.topRows(20));
+    worst_gram_own = std::max(worst_gram_own, gram);
+    EXPECT_LT(gram, 1e-5) << frame;
+    // Sampled (1600 of the object's points) against the reference's sampled run: the two
+    // draws differ, each is within about 1 % of the all-points value.
+    f.setMaxPoints(1600);
+    f.compute(out);
+    const double rr = relFro(asMatrix(out), gr.F);
+    worst_rand = std::max(worst_rand, rr);
+    EXPECT_LT(rr, 0.03) << frame;
+    EXPECT_LT(relFro(asMatrix(out), g.F), 0.03) << frame;
+  }
+  std::cout << "[ size parity, depth-only ] det, reference E: max|F - golden| / max|golden| = " << worst
+            << "; own E, relative Gram difference = " << worst_gram_own
+            << "; sampled vs golden sampled, relative Frobenius = " << worst_rand << "\n";
+}
+
+TEST_F(DepthOnlyParity, SpinMatchesGoldenNormalOnMaskedCrops) {
+  auto Eref = std::make_shared<kdes::core::KernelPCAProjection>(kdes::core::projectionFromMatrix(
+      loadF64(golden() / "params" / "normalkdes_eigvectors_200x2500_f64.bin", 200, 2500)));
+  double worst_fro = 0, worst_rand = 0;
+  for (const auto& frame : kDepthOnlyFrames) {
+    const auto c = cloud(frame);
+    const Golden g = loadGolden(frame, "pcloud_normalkdes_det", 200, goldenDepthOnly());
+    const Golden gr = loadGolden(frame, "pcloud_normalkdes", 200, goldenDepthOnly());
+    kdes::DepthNormalEstimation<pcl::PointXYZRGB> ne;
+    ne.setInputCloud(c);
+    ne.setDepthQuantum(0.001);
+    pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
+    ne.compute(*normals);
+    kdes::SpinKDES<pcl::PointXYZRGB, pcl::Normal> f;
+    f.setInputCloud(c);
+    f.setInputNormals(normals);
+    f.setMaxPoints(0);
+    f.setProjection(Eref);
+    pcl::PointCloud<kdes::SpinKDESSignature200> out;
+    f.compute(out);
+    // The normal rule drops no point the size rule keeps on these frames: same positions.
+    expectSamePositions(f, g, frame);
+    const Eigen::MatrixXf M = asMatrix(out);
+    ASSERT_EQ(M.cols(), g.F.cols()) << frame;
+    const double fro = relFro(M, g.F);
+    worst_fro = std::max(worst_fro, fro);
+    EXPECT_LT(fro, 2e-5) << frame;
+    f.setMaxPoints(256);
+    f.compute(out);
+    const double rr = relFro(asMatrix(out), gr.F);
+    worst_rand = std::max(worst_rand, rr);
+    EXPECT_LT(rr, 0.05) << frame;
+  }
+  std::cout << "[ spin parity, depth-only ] det, reference E: relative Frobenius = " << worst_fro
+            << "; sampled vs golden sampled = " << worst_rand << "\n";
+}
+
+TEST_F(DepthOnlyParity, ThinObjectsKeepNoPatchAsInTheReference) {
+  // The 12 frames of the sample on which no grid point lands on the object (the
+  // reference returns 50 x 0 / 200 x 0 without error); kdes gives no keypoint, no error.
+  for (const std::string frame : {"dry_battery_3_1_1", "marker_9_1_1", "rubber_eraser_1_1_6", "toothbrush_5_1_6"}) {
+    const auto c = cloud(frame);
+    kdes::SizeKDES<pcl::PointXYZRGB> f;
+    f.setInputCloud(c);
+    pcl::PointCloud<kdes::SizeKDESSignature50> out;
+    f.compute(out);
+    EXPECT_EQ(out.size(), 0u) << frame;
+  }
 }

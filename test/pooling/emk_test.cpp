@@ -340,3 +340,47 @@ TEST(PowerTransform, IsSignedPower) {
   EXPECT_EQ(y(2), 1.f);
   EXPECT_NEAR(y(3), std::pow(32.0, 0.3), 1e-5);
 }
+
+TEST(EMK, WordKernelsAreAccurateForDescriptorsFarFromTheOrigin) {
+  // Size descriptors (issue 19): ||x||^2 about 10, every descriptor within about 1e-2 of
+  // its words, a nearly singular word Gram matrix (G entries near 1000). Forming
+  // ||x - b||^2 = ||x||^2 + ||b||^2 - 2 x.b in float cancels to about 1e-6, which G and
+  // the power transform turn into noise of the order of the signal (on the depth-only
+  // sample: 50 % -> 39 % category accuracy for size). The word kernels must match the
+  // package's double-precision computation.
+  const int dim = 50, K = 300, n = 120;
+  std::mt19937 gen(19);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  Eigen::VectorXd c(dim);
+  for (int i = 0; i < dim; ++i) c[i] = nd(gen);
+  c *= std::sqrt(10.0) / c.norm();
+  // A smooth 3-parameter family (size descriptors have few degrees of freedom).
+  Eigen::MatrixXd basis(dim, 3);
+  for (int i = 0; i < basis.size(); ++i) basis(i) = nd(gen);
+  auto sample = [&](int cols, double spread) {
+    Eigen::MatrixXf M(dim, cols);
+    for (int j = 0; j < cols; ++j) {
+      Eigen::Vector3d t(nd(gen), nd(gen), nd(gen));
+      M.col(j) = (c + spread * basis * t).cast<float>();
+    }
+    return M;
+  };
+  const Eigen::MatrixXf words = sample(K, 0.02);
+  LocalDescriptors d;
+  d.values = sample(n, 0.02);
+  d.positions = Eigen::MatrixXf::Constant(2, n, 3.5f);
+  d.image_width = d.image_height = 20;
+  EMK emk(plainParams(1.0, {1}));
+  emk.fit(words);
+  ASSERT_GT(emk.model().G.cwiseAbs().maxCoeff(), 100.f) << "the test needs an ill-conditioned word Gram matrix";
+  const Eigen::MatrixXd G = kdes::pooling::emkProjection(words, 1.0, 1e-6);
+  const Eigen::VectorXd want = G * kernel(words, d.values, 1.0).rowwise().mean();
+  const Eigen::VectorXd got = emk.pool(d).cast<double>();
+  // The word kernels against the double computation: float distances were off by 1e-5
+  // here (the fix: 7e-8).
+  const Eigen::MatrixXd kw = kernel(words, d.values, 1.0);
+  EXPECT_LT((emk.wordKernels(d.values).cast<double>() - kw).cwiseAbs().maxCoeff(), 1e-6);
+  // The pooled feature: only G's rounding to float (stored so) remains, 1.2e-3 here;
+  // float distances and a float G product gave 9.4e-3.
+  EXPECT_LT((got - want).norm() / want.norm(), 2e-3);
+}

@@ -41,8 +41,18 @@
 //
 // Descriptors whose column holds NaN or Inf (undescribable points) are ignored.
 //
-// Speed: one float GEMM (K x d times d x N) for the word kernels plus N K exps, then
-// G (upper triangular) times the K x cells matrix of cell means.
+// Precision: the squared distances ||x - b||^2 = ||x||^2 + ||b||^2 - 2 x.b are formed in
+// double (as the package does). In float this sum cancels: size descriptors have
+// ||x||^2 of about 10 and lie within about 1e-3 of their words, so float rounding
+// (about 1e-6) blurs the word-kernel vector, which G (entries near 1000 for the size and
+// spin codebooks) and the power transform then amplify: 11 points of 51-way category
+// accuracy on depth-only data (docs/results.md). Likewise the product G * (cell means):
+// G's entries are near 1000 and the product cancels to O(1), so it is formed in double
+// (float cost another 6 points there). The word kernels themselves and the stored G are
+// float (measured: no loss).
+//
+// Speed: one double GEMM (K x d times d x N) for the word-descriptor dots plus N K exps,
+// then G (upper triangular, double) times the K x cells matrix of cell means.
 #include <Eigen/Core>
 #include <vector>
 
@@ -104,7 +114,9 @@ class EMK {
  private:
   EMKParams params_;
   EMKModel model_;
-  Eigen::VectorXf word_sqnorms_;
+  Eigen::MatrixXd words_d_;         ///< the words in double (distances, see Precision)
+  Eigen::VectorXd word_sqnorms_d_;  ///< their squared norms
+  Eigen::MatrixXd G_d_;             ///< G in double (the product G * cell means, see Precision)
 };
 
 /// G = upper Cholesky factor of inv(exp(-gamma ||b_i - b_j||^2) + ridge I), in double.
