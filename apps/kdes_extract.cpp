@@ -75,6 +75,9 @@ int main(int argc, char** argv) {
         std::string(ds_flags.filter.categories.empty() && ds_flags.filter.instances.empty() ? "" : " matching the filters") + ")");
     return app::kInputError;
   }
+  // Depth-only data asked for the (colour) default covariance set: the depth-only set, said.
+  if (const std::string note = pipeline::adaptCovarianceToDataset(config, types, dataset); !note.empty())
+    std::cerr << "kdes_extract: " << note << "\n";
   if (threads > 0) omp_set_num_threads(threads);
   const fs::path out_dir(out);
   const std::string codebook_path = (out_dir / "codebooks.h5").string();

@@ -5,6 +5,7 @@
 #include <pcl/features/normal_3d_omp.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <stdexcept>
 
 #include "kdes/core/sampling.h"
@@ -166,6 +167,21 @@ FrameDescriptors LocalExtractor::extract(const io::RGBDFrame& frame) const {
       throw std::runtime_error(who + ": covariance descriptor: " + (reason.empty() ? "non-finite values" : reason));
   }
   return out;
+}
+
+std::string adaptCovarianceToDataset(PipelineConfig& config, const std::vector<DescriptorType>& types,
+                                     const io::Dataset& dataset) {
+  if (!has(types, DescriptorType::Covariance) || dataset.empty()) return "";
+  if (config.covariance.features != CovarianceParams().features) return "";
+  for (const auto& e : dataset.entries()) {
+    std::error_code ec;
+    if (!e.paths.color.empty() && std::filesystem::exists(e.paths.color, ec)) return "";
+  }
+  const std::string from = config.covariance.features;
+  config.covariance.features = kDepthOnlyCovarianceFeatures;
+  return "covariance: no frame has a colour image, so the depth-only feature set " +
+         config.covariance.features + " is used instead of the default " + from +
+         " (set covariance.features in --config to choose another)";
 }
 
 Codebooks learnCodebooks(const io::Dataset& dataset, const LocalExtractor& extractor, const CodebookOptions& opt) {

@@ -230,3 +230,28 @@ TEST_F(AppsEndToEnd, BadInputsGiveDocumentedExitCodesAndMessages) {
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("kdes "), std::string::npos);
 }
+
+TEST(AppsDepthOnly, CovarianceOnFramesWithoutColourUsesTheDepthOnlySetAndTheModelRecordsIt) {
+  // Real masked depth crops without _crop.png or _maskcrop.png: `covariance` asked for
+  // with the default (colour) set gives the depth-only set PDNKk, says so, and the store
+  // and the saved model record the set used.
+  const fs::path d = kdes::test::sharedData("rgbd-object-depthonly-sample");
+  ASSERT_TRUE(fs::exists(d)) << d << " is missing";
+  ASSERT_TRUE(fs::exists(bin("kdes_extract"))) << "apps not built";
+  kdes::test::TempDir t("kdes_e2e_depthonly");
+  const fs::path f = t.path() / "f", model = t.path() / "m.h5";
+  const auto ex = run(bin("kdes_extract") + " " + d.string() + " -o " + f.string() +
+                          " --descriptors covariance --instance apple_1,apple_3,ball_1,ball_3 --threads 2",
+                      t.path());
+  ASSERT_EQ(ex.code, 0) << ex.err;
+  EXPECT_NE(ex.err.find("depth-only feature set PDNKk"), std::string::npos) << ex.err;
+  const auto s = kdes::pipeline::FeatureStore::load((f / "features.h5").string());
+  EXPECT_EQ(s.size(), 8u);
+  EXPECT_TRUE(s.failed_frames.empty());
+  EXPECT_EQ(s.config.at("config").at("covariance").at("features"), "PDNKk");
+  EXPECT_EQ(s.features.at("covariance").rows(), 78);  // 12 features (P 3, D 3, N 3, K 1, k 2): 12 * 13 / 2
+  const auto tr = run(bin("kdes_train") + " " + f.string() + " --label category --save-model " + model.string(), t.path());
+  ASSERT_EQ(tr.code, 0) << tr.err;
+  const auto rec = kdes::pipeline::Recognizer::load(model.string());
+  EXPECT_EQ(rec.config().covariance.features, "PDNKk");
+}

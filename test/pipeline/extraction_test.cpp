@@ -242,3 +242,35 @@ TEST(FeatureStore, ExportsLibsvmTextWithClassList) {
   EXPECT_EQ(c1, "1 apple");
   EXPECT_THROW(s.exportLibsvm(p, {"y"}, false), std::invalid_argument);
 }
+
+TEST(Extraction, DepthOnlyDataGetsTheDepthOnlyCovarianceByDefault) {
+  kdes::test::TempDir tmp("kdes_cov_default");
+  writeDataset(tmp.path(), 2);  // depth crops only, no _crop.png
+  const kdes::io::Dataset ds = kdes::io::Dataset::scan(tmp.str());
+  ASSERT_EQ(ds.size(), 8u);
+  const auto cov = parseDescriptorList("depth,covariance");
+  // Default set on colourless frames: switched, with a notice naming both sets.
+  PipelineConfig c;
+  ASSERT_EQ(c.covariance.features, "PCIMIDNKk");
+  const std::string note = adaptCovarianceToDataset(c, cov, ds);
+  EXPECT_EQ(c.covariance.features, kDepthOnlyCovarianceFeatures);
+  EXPECT_NE(note.find("PDNKk"), std::string::npos) << note;
+  EXPECT_NE(note.find("PCIMIDNKk"), std::string::npos) << note;
+  // The set used is what the stored configuration (and so the model) records.
+  EXPECT_EQ(toJson(c)["covariance"]["features"], "PDNKk");
+  EXPECT_EQ(configFromJson(toJson(c)).covariance.features, "PDNKk");
+  // Not asked for covariance, or a set chosen by the user: nothing changes.
+  PipelineConfig d;
+  EXPECT_EQ(adaptCovarianceToDataset(d, parseDescriptorList("depth"), ds), "");
+  EXPECT_EQ(d.covariance.features, "PCIMIDNKk");
+  PipelineConfig e;
+  e.covariance.features = "PN";
+  EXPECT_EQ(adaptCovarianceToDataset(e, cov, ds), "");
+  EXPECT_EQ(e.covariance.features, "PN");
+  // One frame with a colour image: the default (colour) set stays.
+  cv::imwrite((tmp.path() / "apple/apple_1/apple_1_1_1_crop.png").string(), cv::Mat(11, 12, CV_8UC3, cv::Scalar(9, 90, 200)));
+  const kdes::io::Dataset ds2 = kdes::io::Dataset::scan(tmp.str());
+  PipelineConfig f;
+  EXPECT_EQ(adaptCovarianceToDataset(f, cov, ds2), "");
+  EXPECT_EQ(f.covariance.features, "PCIMIDNKk");
+}

@@ -46,6 +46,20 @@ class LocalExtractor {
   std::unique_ptr<Impl> impl_;
 };
 
+/// The covariance feature set used for a dataset without colour images (positions, depth
+/// derivatives, normals, curvatures: docs/covariance.md).
+inline constexpr const char* kDepthOnlyCovarianceFeatures = "PDNKk";
+
+/// The covariance default on depth-only data. When `types` include covariance, the
+/// configured feature set is the default one (CovarianceParams().features, which needs
+/// colour) and no frame of `dataset` has a colour image, sets config.covariance.features to
+/// kDepthOnlyCovarianceFeatures and returns a notice saying so; otherwise changes nothing
+/// and returns "". Any other configured set is kept as given (frames it cannot describe
+/// are reported as before). The set used is in the configuration every store and model
+/// records.
+std::string adaptCovarianceToDataset(PipelineConfig& config, const std::vector<DescriptorType>& types,
+                                     const io::Dataset& dataset);
+
 /// One fitted EMK per pooled descriptor type.
 using Codebooks = std::map<DescriptorType, pooling::EMK>;
 
