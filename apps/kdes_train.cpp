@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
       "Protocols: instance-lso, instance-acf, category, category-subsampled, greedy.\n"
       "Exit codes: 0 ok, 1 usage, 2 input error.");
   std::string dir, protocol, label, descriptors, report_dir, json_file, model_file, block_norm = "l2", block_weights, weight_grid;
+  std::string combination = "late-fusion";
   int trials = 10, threads = 0, max_categories = 0;
   std::uint64_t seed = 1;
   bool combine = false, train_cv = false;
@@ -48,6 +49,11 @@ int main(int argc, char** argv) {
   app.add_option("--report", report_dir, "write report.md and PNG plots here");
   app.add_option("--json", json_file, "write the metrics JSON here");
   app.add_option("--save-model", model_file, "train on every frame and save the recogniser here");
+  app.add_option("--combination", combination,
+                 "several descriptors: late-fusion (one classifier per descriptor, weights chosen on the training "
+                 "frames) or concatenation (one SVM on the blocks; implied by --block-weights)")
+      ->check(CLI::IsMember({"late-fusion", "concatenation"}))
+      ->capture_default_str();
   app.add_option("--block-normalization", block_norm, "l2: scale each descriptor block to unit norm; none: plain")
       ->check(CLI::IsMember({"l2", "none"}))->capture_default_str();
   app.add_option("--block-weights", block_weights,
@@ -110,6 +116,7 @@ int main(int argc, char** argv) {
 
   pipeline::ClassifierParams cp;
   cp.block_normalization = block_norm;
+  cp.combination = combination;
   if (block_weights == "auto") {
     cp.auto_block_weights = true;
     if (!weight_grid.empty()) {

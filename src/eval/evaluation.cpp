@@ -63,8 +63,12 @@ MethodResult runMethod(const pipeline::FeatureStore& store, const std::vector<st
       groups.push_back(store.frames[i].video);
     }
     for (int i : s.test) yte.push_back(labelOf(store.frames[i], label));
+    // Folds of the classifier's own choices (late-fusion or automatic block weights):
+    // by instance for category labels, by video for instance labels (validationGroups).
+    std::vector<io::FrameId> train_frames;
+    for (int i : s.train) train_frames.push_back(store.frames[i]);
     pipeline::ObjectClassifier clf(params);
-    clf.fit(columns(store, descs, s.train), descs, ytr, groups);
+    clf.fit(columns(store, descs, s.train), descs, ytr, validationGroups(train_frames, label));
     if (descs.size() > 1) r.block_weights.push_back(clf.blockWeights());
     if (train_cv) {  // folds by video inside the training frames; the test frames are not touched
       std::vector<int> vids(groups);

@@ -197,4 +197,21 @@ std::vector<Split> makeSplits(const std::vector<io::FrameId>& frames, Protocol p
   return out;
 }
 
+std::vector<int> validationGroups(const std::vector<io::FrameId>& frames, LabelKind label, int folds) {
+  if (folds < 2) throw std::invalid_argument("validationGroups: at least two folds");
+  std::vector<int> g;
+  g.reserve(frames.size());
+  if (label == LabelKind::Instance) {
+    for (const auto& f : frames) g.push_back(f.video);
+    return g;
+  }
+  std::map<std::string, std::set<int>> instances;  // category -> its instance numbers (ascending)
+  for (const auto& f : frames) instances[f.category].insert(f.instance);
+  for (const auto& f : frames) {
+    const auto& s = instances.at(f.category);
+    g.push_back(static_cast<int>(std::distance(s.begin(), s.find(f.instance))) % folds);
+  }
+  return g;
+}
+
 }  // namespace kdes::eval

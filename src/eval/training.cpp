@@ -24,13 +24,11 @@ pipeline::Recognizer trainRecognizer(pipeline::FeatureStore& store, const std::s
 
   const std::string label = labelKindName(options.label);
   std::vector<std::string> y;
-  std::vector<int> groups;  // folds of automatic block weights: the frames' videos
   y.reserve(store.size());
-  groups.reserve(store.size());
-  for (const auto& f : store.frames) {
-    y.push_back(labelOf(f, options.label));
-    groups.push_back(f.video);
-  }
+  for (const auto& f : store.frames) y.push_back(labelOf(f, options.label));
+  // Folds of the classifier's own choices (late fusion, automatic block weights): by
+  // instance for category labels, by video for instance labels.
+  const std::vector<int> groups = validationGroups(store.frames, options.label);
 
   pipeline::ClassifierParams cp = options.classifier;
   cp.power = config.power;
@@ -42,7 +40,9 @@ pipeline::Recognizer trainRecognizer(pipeline::FeatureStore& store, const std::s
   clf.fit(X, used, y, groups);
   X.clear();
   if (used.size() > 1 && options.log)
-    options.log("block weights of the model: " + pipeline::formatBlockWeights(clf.blockWeights()) +
+    options.log(std::string(!clf.notes().empty() && clf.notes().back().rfind("late fusion", 0) == 0 ? clf.notes().back() + "\n" : "") +
+                "block weights of the model: " +
+                pipeline::formatBlockWeights(clf.blockWeights()) +
                 (cp.auto_block_weights ? " (chosen by cross-validation on the training frames)" : ""));
 
   std::vector<pipeline::DescriptorType> types;
@@ -57,6 +57,10 @@ pipeline::Recognizer trainRecognizer(pipeline::FeatureStore& store, const std::s
   training["block_normalization"] = cp.block_normalization;
   training["block_weights"] = clf.blockWeights();
   training["auto_block_weights"] = cp.auto_block_weights;
+  training["combination"] = used.size() > 1 && cp.combination == "late-fusion" && !cp.auto_block_weights &&
+                                    cp.block_weights.empty()
+                                ? "late-fusion"
+                                : "concatenation";
   training["seed"] = cp.seed;
   training["classes"] = clf.classes();
   return pipeline::Recognizer(config, std::move(types), std::move(books), std::move(clf), label, std::move(training));

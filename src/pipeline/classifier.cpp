@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -113,6 +114,14 @@ ObjectClassifier::ObjectClassifier(ClassifierParams params) : params_(std::move(
     for (double w : params_.block_weight_grid) checkWeight("grid value", w);
     if (params_.block_weight_passes < 1) throw std::invalid_argument("block weights: at least one pass");
   }
+  if (params_.combination != "late-fusion" && params_.combination != "concatenation")
+    throw std::invalid_argument("combination must be \"late-fusion\" or \"concatenation\", got \"" + params_.combination + "\"");
+  bool positive = false;
+  for (double w : params_.fusion_weight_grid) {
+    if (!std::isfinite(w) || w < 0) throw std::invalid_argument("late-fusion weight grid: " + number(w) + " is not a finite number >= 0");
+    positive = positive || w > 0;
+  }
+  if (!positive) throw std::invalid_argument("late-fusion weight grid: needs a value > 0");
 }
 
 Eigen::MatrixXf ObjectClassifier::design(const FeatureSet& X) const {
@@ -162,8 +171,143 @@ void ObjectClassifier::fit(const FeatureSet& X, const std::vector<std::string>& 
     const auto w = params_.block_weights.find(d);
     weights_[d] = descriptors_.size() > 1 && w != params_.block_weights.end() ? w->second : 1.0;
   }
+  parts_.clear();
+  scales_.clear();
+  // Given or automatic block weights are weights of the concatenation: they imply it.
+  if (descriptors_.size() > 1 && params_.combination == "late-fusion" && !params_.auto_block_weights &&
+      params_.block_weights.empty()) {
+    fitLateFusion(X, labels, groups);
+    return;
+  }
   if (params_.auto_block_weights && descriptors_.size() > 1) weights_ = chooseWeights(X, labels, groups);
   fitWithWeights(X, labels);
+}
+
+void ObjectClassifier::fitLateFusion(const FeatureSet& X, const std::vector<std::string>& labels,
+                                     const std::vector<int>& groups) {
+  classes_ = labels;
+  std::sort(classes_.begin(), classes_.end(), io::naturalLess);
+  classes_.erase(std::unique(classes_.begin(), classes_.end()), classes_.end());
+  if (classes_.size() < 2) throw std::invalid_argument("classifier: training needs at least two classes");
+  const int n = static_cast<int>(labels.size());
+  const auto k = static_cast<Eigen::Index>(classes_.size());
+  const std::size_t m = descriptors_.size();
+  auto classIndex = [&](const std::string& c) {
+    return static_cast<Eigen::Index>(std::lower_bound(classes_.begin(), classes_.end(), c, io::naturalLess) - classes_.begin());
+  };
+  std::vector<Eigen::Index> y(n);
+  for (int i = 0; i < n; ++i) y[i] = classIndex(labels[i]);
+  // Folds: one per group value, or a seeded 3-fold split.
+  std::vector<std::vector<int>> val;
+  std::string how;
+  const std::set<int> distinct(groups.begin(), groups.end());
+  if (groups.size() == labels.size() && distinct.size() >= 2) {
+    for (int g : distinct) {
+      val.emplace_back();
+      for (int i = 0; i < n; ++i)
+        if (groups[i] == g) val.back().push_back(i);
+    }
+    how = std::to_string(distinct.size()) + " folds by group";
+  } else {
+    std::vector<int> perm(n);
+    for (int i = 0; i < n; ++i) perm[i] = i;
+    core::SeededRng rng(core::deriveSeed(params_.seed, 0x1a7e));
+    for (int i = n - 1; i > 0; --i) std::swap(perm[i], perm[static_cast<int>(rng.below(static_cast<std::uint64_t>(i) + 1))]);
+    val.assign(3, {});
+    for (int i = 0; i < n; ++i) val[i % 3].push_back(perm[i]);
+    for (auto& v : val) std::sort(v.begin(), v.end());
+    how = "a seeded 3-fold split";
+  }
+  ClassifierParams single = params_;
+  single.auto_block_weights = false;
+  single.block_weights.clear();
+  // Out-of-fold scores (classes x frames per descriptor); NaN: not scored (a class the
+  // fold's training frames lack, or a fold that could not be trained).
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<Eigen::MatrixXd> oof(m, Eigen::MatrixXd::Constant(k, n, nan));
+  std::vector<char> scored(n, 0);
+  for (const auto& v : val) {
+    std::vector<char> in_val(n, 0);
+    for (int i : v) in_val[i] = 1;
+    std::vector<int> tr;
+    std::vector<std::string> ytr;
+    for (int i = 0; i < n; ++i)
+      if (!in_val[i]) {
+        tr.push_back(i);
+        ytr.push_back(labels[i]);
+      }
+    if (v.empty() || std::set<std::string>(ytr.begin(), ytr.end()).size() < 2) continue;
+    for (std::size_t d = 0; d < m; ++d) {
+      ObjectClassifier c(single);
+      c.fit(pick(X, {descriptors_[d]}, tr), {descriptors_[d]}, ytr);
+      const Eigen::MatrixXd S = c.scores(pick(X, {descriptors_[d]}, v));
+      for (Eigen::Index r = 0; r < S.rows(); ++r) {
+        const Eigen::Index row = classIndex(c.classes()[r]);
+        for (std::size_t j = 0; j < v.size(); ++j) oof[d](row, v[j]) = S(r, static_cast<Eigen::Index>(j));
+      }
+    }
+    for (int i : v) scored[i] = 1;
+  }
+  long total = 0;
+  for (int i = 0; i < n; ++i) total += scored[i];
+  std::vector<double> w(m, 1.0), s(m, 1.0);
+  for (std::size_t d = 0; d < m; ++d) {  // s_d = 1 / sd of the finite out-of-fold scores
+    double sum = 0, sq = 0;
+    long c = 0;
+    for (Eigen::Index i = 0; i < oof[d].size(); ++i)
+      if (std::isfinite(oof[d](i))) sum += oof[d](i), sq += oof[d](i) * oof[d](i), ++c;
+    const double var = c > 1 ? (sq - sum * sum / c) / (c - 1) : 0.0;
+    if (var > 0) s[d] = 1.0 / std::sqrt(var);
+  }
+  auto correct = [&](const std::vector<double>& cand) {
+    long ok = 0;
+    for (int i = 0; i < n; ++i) {
+      if (!scored[i]) continue;
+      Eigen::Index best = -1;
+      double best_v = -std::numeric_limits<double>::infinity();
+      for (Eigen::Index r = 0; r < k; ++r) {
+        double f = 0;
+        for (std::size_t d = 0; d < m; ++d)
+          if (cand[d] > 0) f += std::isfinite(oof[d](r, i)) ? cand[d] * s[d] * oof[d](r, i) : -std::numeric_limits<double>::infinity();
+        if (f > best_v) best_v = f, best = r;
+      }
+      ok += best == y[i];
+    }
+    return ok;
+  };
+  long best = total > 0 ? correct(w) : 0;
+  const long start = best;
+  for (int pass = 0; total > 0 && pass < 10; ++pass) {
+    bool changed = false;
+    for (std::size_t d = 0; d < m; ++d)
+      for (double g : params_.fusion_weight_grid) {
+        if (g == w[d]) continue;
+        std::vector<double> cand = w;
+        cand[d] = g;
+        if (std::all_of(cand.begin(), cand.end(), [](double v) { return v == 0; })) continue;
+        const long c = correct(cand);
+        if (c > best) best = c, w = cand, changed = true;
+      }
+    if (!changed) break;
+  }
+  weights_.clear();
+  for (std::size_t d = 0; d < m; ++d) {
+    weights_[descriptors_[d]] = w[d];
+    scales_[descriptors_[d]] = s[d];
+    if (w[d] == 0) continue;
+    ObjectClassifier c(single);
+    c.fit(X, {descriptors_[d]}, labels);
+    for (const auto& note : c.notes()) notes_.push_back(descriptors_[d] + ": " + note);
+    parts_.push_back(std::move(c));
+  }
+  char acc[96];
+  if (total > 0)
+    std::snprintf(acc, sizeof acc, "out-of-fold accuracy %.1f %% (equal weights %.1f %%)", 100.0 * best / total,
+                  100.0 * start / total);
+  else
+    std::snprintf(acc, sizeof acc, "no usable fold: equal weights");
+  notes_.push_back("late fusion of " + std::to_string(m) + " descriptors, weights chosen on the training frames (" + how +
+                   "): " + formatBlockWeights(weights_) + ", " + acc);
 }
 
 std::map<std::string, double> ObjectClassifier::chooseWeights(const FeatureSet& X, const std::vector<std::string>& labels,
@@ -301,6 +445,18 @@ void ObjectClassifier::fitWithWeights(const FeatureSet& X, const std::vector<std
 
 Eigen::MatrixXd ObjectClassifier::scores(const FeatureSet& X) const {
   if (!isFitted()) throw std::logic_error("classifier: not trained");
+  if (lateFusion()) {
+    Eigen::MatrixXd S;
+    for (const auto& p : parts_) {
+      const std::string& d = p.descriptors().front();
+      const Eigen::MatrixXd Sd = p.scores(X);
+      if (Sd.rows() != static_cast<Eigen::Index>(classes_.size()))
+        throw std::logic_error("classifier: a late-fusion part has other classes");
+      if (S.size() == 0) S = Eigen::MatrixXd::Zero(Sd.rows(), Sd.cols());
+      S += (weights_.at(d) * scales_.at(d)) * Sd;
+    }
+    return S;
+  }
   const Eigen::MatrixXf D = design(X);
   const int k = static_cast<int>(classes_.size());
   Eigen::MatrixXd S = Eigen::MatrixXd::Zero(k, D.cols());
@@ -338,7 +494,13 @@ void ObjectClassifier::save(io::ModelArchive& a, const std::string& g) const {
   a.putJson(g + "/params", {{"power", params_.power},
                             {"block_normalization", params_.block_normalization},
                             {"block_weights", weights},
-                            {"auto_block_weights", params_.auto_block_weights}});
+                            {"auto_block_weights", params_.auto_block_weights},
+                            {"combination", lateFusion() ? "late-fusion" : "concatenation"},
+                            {"fusion_scales", scales_}});
+  if (lateFusion()) {
+    for (const auto& p : parts_) p.save(a, g + "/part/" + p.descriptors().front());
+    return;
+  }
   for (const auto& [d, s] : scalers_) learning::saveFeatureScaler(a, g + "/scaler/" + d, s);
   if (usesKernel()) learning::saveKernelSVM(a, g + "/svm", kernel_);
   else learning::saveLinearSVM(a, g + "/svm", linear_);
@@ -346,6 +508,8 @@ void ObjectClassifier::save(io::ModelArchive& a, const std::string& g) const {
 
 ObjectClassifier ObjectClassifier::load(const io::ModelArchive& a, const std::string& g) {
   ClassifierParams p;
+  std::map<std::string, double> scales;
+  std::set<std::string> fusion_zero;  // late-fusion descriptors with weight 0
   // Strict (io::JsonFields): every number kind- and range-checked, and unknown keys are
   // errors: a parameter added by a newer kdes must not be silently ignored (predicting
   // with it dropped would be a wrong answer, not an error).
@@ -353,17 +517,31 @@ ObjectClassifier ObjectClassifier::load(const io::ModelArchive& a, const std::st
     io::JsonFields f(a.getJson(g + "/params"), g + "/params");
     p.power = f.get<double>("power");
     p.block_normalization = f.get<std::string>("block_normalization");
+    // Model files written before late fusion have neither key: concatenation.
+    p.combination = f.has("combination") ? f.get<std::string>("combination") : "concatenation";
+    if (p.combination != "late-fusion" && p.combination != "concatenation")
+      throw std::invalid_argument("unknown combination \"" + p.combination + "\"");
     // Model files written before block weights have neither key: every weight is 1.
     if (f.has("block_weights")) {
       const nlohmann::json& bw = f.raw("block_weights");
       io::JsonFields w(bw, g + "/params: block_weights");
       for (auto it = bw.begin(); it != bw.end(); ++it) {
         const double v = w.get<double>(it.key());
+        // Late fusion may drop a descriptor (weight 0); block weights are > 0.
+        if (p.combination == "late-fusion" && v == 0) {
+          fusion_zero.insert(it.key());
+          continue;
+        }
         checkWeight("of " + it.key(), v);
         p.block_weights[it.key()] = v;
       }
     }
     if (f.has("auto_block_weights")) p.auto_block_weights = f.get<bool>("auto_block_weights");
+    if (f.has("fusion_scales")) {
+      const nlohmann::json& fs = f.raw("fusion_scales");
+      io::JsonFields sc(fs, g + "/params: fusion_scales");
+      for (auto it = fs.begin(); it != fs.end(); ++it) scales[it.key()] = sc.get<double>(it.key());
+    }
     f.finish();
   } catch (const std::invalid_argument& e) {
     throw io::ModelFileError(io::ModelFileError::Kind::BadContent, a.source(), e.what());
@@ -374,6 +552,25 @@ ObjectClassifier ObjectClassifier::load(const io::ModelArchive& a, const std::st
   for (const auto& d : c.descriptors_) {
     const auto w = p.block_weights.find(d);
     c.weights_[d] = c.descriptors_.size() > 1 && w != p.block_weights.end() ? w->second : 1.0;
+    if (fusion_zero.count(d)) c.weights_[d] = 0;
+  }
+  if (c.descriptors_.size() > 1 && p.combination == "late-fusion") {
+    for (const auto& d : c.descriptors_) {
+      const auto sc = scales.find(d);
+      if (sc == scales.end() || !std::isfinite(sc->second) || sc->second <= 0 || !std::isfinite(c.weights_[d]) ||
+          c.weights_[d] < 0)
+        throw io::ModelFileError(io::ModelFileError::Kind::BadContent, a.source(),
+                                 g + ": late fusion without a valid weight and scale for " + d);
+      c.scales_[d] = sc->second;
+      if (c.weights_[d] == 0) continue;
+      c.parts_.push_back(load(a, g + "/part/" + d));
+      if (c.parts_.back().classes() != c.classes_ || c.parts_.back().descriptors() != std::vector<std::string>{d})
+        throw io::ModelFileError(io::ModelFileError::Kind::BadContent, a.source(),
+                                 g + "/part/" + d + ": not the classifier of " + d + " over the stored classes");
+    }
+    if (c.parts_.empty())
+      throw io::ModelFileError(io::ModelFileError::Kind::BadContent, a.source(), g + ": late fusion with every weight 0");
+    return c;
   }
   for (const auto& d : c.descriptors_)
     if (d == "covariance") c.scalers_.emplace(d, learning::loadFeatureScaler(a, g + "/scaler/" + d));

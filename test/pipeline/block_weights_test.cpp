@@ -295,3 +295,66 @@ TEST(BlockWeights, ParseAndFormat) {
   // Without a list of allowed names, any name is accepted.
   EXPECT_EQ(pipeline::parseBlockWeights("anything=3").at("anything"), 3.0);
 }
+
+TEST(LateFusion, IsTheDefaultAndScoresAreTheWeightedScaledSumOfPerDescriptorClassifiers) {
+  const Toy t = makeToy(8, 5, 0.25);
+  const std::vector<std::string> blocks{"spin", "size"};
+  ClassifierParams p;
+  ASSERT_EQ(p.combination, "late-fusion");
+  ObjectClassifier c(p);
+  c.fit(t.X, blocks, t.labels, t.videos);  // 3 folds by video
+  const auto w = c.blockWeights();
+  // The informative block outweighs the noise block (which may be dropped, weight 0).
+  EXPECT_GT(w.at("spin"), w.at("size")) << pipeline::formatBlockWeights(w);
+  bool noted = false;
+  for (const auto& n : c.notes()) noted = noted || n.find("late fusion of 2 descriptors") != std::string::npos;
+  EXPECT_TRUE(noted);
+  // Scores = sum_d w_d s_d S_d with S_d the descriptor's own classifier on all frames; the
+  // scale s_d is stored in the model, so rebuild the sum from a round trip and the parts.
+  test::TempDir dir("kdes_lf");
+  const std::string file = (dir.path() / "clf.h5").string();
+  {
+    io::ModelArchive a;
+    c.save(a, "classifier");
+    a.save(file);
+  }
+  const io::ModelArchive a = io::ModelArchive::load(file);
+  const ObjectClassifier back = ObjectClassifier::load(a, "classifier");
+  EXPECT_EQ(back.blockWeights(), w);
+  EXPECT_EQ(back.scores(t.X), c.scores(t.X));
+  const nlohmann::json params = a.getJson("classifier/params");
+  EXPECT_EQ(params.at("combination"), "late-fusion");
+  Eigen::MatrixXd want = Eigen::MatrixXd::Zero(3, t.labels.size());
+  ClassifierParams single;
+  for (const auto& b : blocks) {
+    if (w.at(b) == 0) continue;
+    ObjectClassifier s(single);
+    s.fit(t.X, {b}, t.labels);
+    want += w.at(b) * params.at("fusion_scales").at(b).get<double>() * s.scores(t.X);
+  }
+  EXPECT_LT((c.scores(t.X) - want).cwiseAbs().maxCoeff(), 1e-9 * std::max(1.0, want.cwiseAbs().maxCoeff()));
+  // Deterministic.
+  ObjectClassifier again(p);
+  again.fit(t.X, blocks, t.labels, t.videos);
+  EXPECT_EQ(again.scores(t.X), c.scores(t.X));
+  // Given block weights mean the concatenation (their design matrix), as before.
+  ClassifierParams q;
+  q.block_weights = {{"spin", 2.0}};
+  ObjectClassifier cat(q);
+  cat.fit(t.X, blocks, t.labels, t.videos);
+  expectNear(cat.designMatrix(t.X), slowDesign(t.X, blocks, {{"spin", 2.0}}, 0.3, true));
+  EXPECT_EQ(ObjectClassifier::load(a, "classifier").classes(), c.classes());
+  EXPECT_THROW(ObjectClassifier{[] { ClassifierParams b; b.combination = "vote"; return b; }()}, std::invalid_argument);
+}
+
+TEST(ValidationGroups, CategoryFoldsAreByInstanceAndInstanceFoldsByVideo) {
+  std::vector<io::FrameId> f;
+  for (int inst : {1, 3, 5, 7})
+    for (int v : {1, 2}) f.push_back({"apple", inst, v, 1});
+  f.push_back({"ball", 2, 1, 1});
+  const auto g = eval::validationGroups(f, eval::LabelKind::Category, 3);
+  const std::vector<int> want{0, 0, 1, 1, 2, 2, 0, 0, 0};  // apple 1, 3, 5, 7 -> 0, 1, 2, 0; ball 2 -> 0
+  EXPECT_EQ(g, want);
+  const auto gv = eval::validationGroups(f, eval::LabelKind::Instance);
+  EXPECT_EQ(gv, (std::vector<int>{1, 2, 1, 2, 1, 2, 1, 2, 1}));
+}

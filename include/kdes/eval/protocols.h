@@ -50,6 +50,14 @@ struct ProtocolOptions {
   int max_categories = 0;     ///< category-subsampled: largest n (0 = all categories)
 };
 
+/// Validation folds inside a set of TRAINING frames, for the choices a classifier makes
+/// on its training data (ObjectClassifier's late-fusion and automatic block weights): one
+/// group id per frame. Category labels: by instance, so that a fold holds objects the
+/// rest has not seen (as the category protocol tests): each category's instances, in
+/// natural order, go round-robin to `folds` groups (the depth-only data has one video,
+/// so folds by video do not exist there). Instance labels: the frame's video.
+std::vector<int> validationGroups(const std::vector<io::FrameId>& frames, LabelKind label, int folds = 3);
+
 /// The splits of `protocol` over `frames`. Throws std::invalid_argument when the data
 /// cannot support the protocol (e.g. no video 2 for instance-lso, fewer than two
 /// categories with two instances for category), with a message saying what is missing.

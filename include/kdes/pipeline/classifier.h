@@ -23,6 +23,21 @@
 // the current value, then the earlier grid value); passes repeat until nothing changes
 // (at most block_weight_passes). Deterministic; the chosen weights are stored in the model.
 // Scores: linear SVM decision values per class; RBF SVM the fraction of pairwise votes.
+//
+// Late fusion (combination "late-fusion"). Instead of one SVM on the concatenation, one
+// classifier per descriptor (as that descriptor alone: power + linear SVM, covariance
+// standardised + RBF SVM); the recogniser's score of a class is sum_d w_d s_d S_d, S_d
+// the descriptor's score. Scales s_d and weights w_d come from the TRAINING frames only:
+// the frames are split into folds by `groups` (one fold per distinct value; kdes_train
+// and the protocols pass folds by instance for category labels and the video for
+// instance labels, eval::validationGroups), or a seeded 3-fold split without two groups;
+// each descriptor's classifier is trained on the other folds and scores the held-out fold.
+// s_d = 1 / (standard deviation of those out-of-fold scores), so the blocks' scores are
+// on one scale; w_d by coordinate descent over fusion_weight_grid from all ones (each
+// block in turn tries each value and keeps one that gives strictly more correct
+// out-of-fold frames; passes until nothing changes), 0 dropping a descriptor. Then every
+// descriptor's classifier is trained on all frames. Deterministic; weights and scales are
+// stored in the model and reported by blockWeights().
 #include <Eigen/Core>
 #include <map>
 #include <string>
@@ -51,6 +66,11 @@ struct ClassifierParams {
   bool auto_block_weights = false;                  ///< choose them by cross-validation (see above)
   std::vector<double> block_weight_grid{0.5, 1, 2};  ///< candidate weights per block
   int block_weight_passes = 2;                      ///< coordinate-descent passes at most
+  /// Several descriptors: "late-fusion" (default; see above) or "concatenation" (one SVM on
+  /// the stacked blocks: block_normalization, block_weights, auto_block_weights apply).
+  /// Given block weights or auto_block_weights are the concatenation's and imply it.
+  std::string combination = "late-fusion";
+  std::vector<double> fusion_weight_grid{0, 0.5, 1, 2};  ///< candidate late-fusion weights
 };
 
 /// Feature matrices by descriptor name, dim x N (one column per frame).
@@ -86,6 +106,8 @@ class ObjectClassifier {
 
  private:
   bool usesKernel() const { return descriptors_.size() == 1 && descriptors_[0] == "covariance"; }
+  bool lateFusion() const { return !parts_.empty(); }
+  void fitLateFusion(const FeatureSet& X, const std::vector<std::string>& labels, const std::vector<int>& groups);
   Eigen::MatrixXf design(const FeatureSet& X) const;  ///< the transformed, concatenated matrix
   void fitWithWeights(const FeatureSet& X, const std::vector<std::string>& labels);
   std::map<std::string, double> chooseWeights(const FeatureSet& X, const std::vector<std::string>& labels,
@@ -98,6 +120,8 @@ class ObjectClassifier {
   learning::KernelSVM kernel_;
   std::vector<std::string> notes_;
   std::map<std::string, double> weights_;  ///< per descriptor used
+  std::vector<ObjectClassifier> parts_;    ///< late fusion: one per descriptor, descriptors_ order
+  std::map<std::string, double> scales_;   ///< late fusion: s_d
 };
 
 /// Parses "spin=2,depth-lbp=0.5" into a weight map; each name must be one of `allowed`
