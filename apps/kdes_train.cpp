@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
       "Protocols: instance-lso, instance-acf, category, category-subsampled, greedy.\n"
       "Exit codes: 0 ok, 1 usage, 2 input error.");
   std::string dir, protocol, label, descriptors, report_dir, json_file, model_file, block_norm = "l2", block_weights, weight_grid;
-  std::string combination = "late-fusion";
+  std::string combination = "concatenation";
   int trials = 10, threads = 0, max_categories = 0;
   std::uint64_t seed = 1;
   bool combine = false, train_cv = false;
@@ -50,8 +50,8 @@ int main(int argc, char** argv) {
   app.add_option("--json", json_file, "write the metrics JSON here");
   app.add_option("--save-model", model_file, "train on every frame and save the recogniser here");
   app.add_option("--combination", combination,
-                 "several descriptors: late-fusion (one classifier per descriptor, weights chosen on the training "
-                 "frames) or concatenation (one SVM on the blocks; implied by --block-weights)")
+                 "several descriptors: concatenation (one SVM on the blocks) or late-fusion (one classifier per "
+                 "descriptor, weights chosen on the training frames; --block-weights implies concatenation)")
       ->check(CLI::IsMember({"late-fusion", "concatenation"}))
       ->capture_default_str();
   app.add_option("--block-normalization", block_norm, "l2: scale each descriptor block to unit norm; none: plain")

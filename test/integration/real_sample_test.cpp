@@ -92,7 +92,7 @@ class RealSample : public ::testing::Test {
     eo.descriptors = {"depth-gradient", "depth-lbp", "size", "spin"};
     eo.combine = true;
     eo.classifier.block_normalization = block_normalization;
-    eo.classifier.combination = "concatenation";  // the reference's joint row (late fusion is the default)
+    eo.classifier.combination = "concatenation";  // the reference's joint row
     eo.classifier.threads = 2;
     eo.log = [](const std::string&) {};
     const eval::EvaluationReport rep = eval::evaluate(*store_, eo);

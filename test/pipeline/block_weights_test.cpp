@@ -296,11 +296,12 @@ TEST(BlockWeights, ParseAndFormat) {
   EXPECT_EQ(pipeline::parseBlockWeights("anything=3").at("anything"), 3.0);
 }
 
-TEST(LateFusion, IsTheDefaultAndScoresAreTheWeightedScaledSumOfPerDescriptorClassifiers) {
+TEST(LateFusion, ScoresAreTheWeightedScaledSumOfPerDescriptorClassifiers) {
   const Toy t = makeToy(8, 5, 0.25);
   const std::vector<std::string> blocks{"spin", "size"};
   ClassifierParams p;
-  ASSERT_EQ(p.combination, "late-fusion");
+  EXPECT_EQ(p.combination, "concatenation");  // the default (docs/results.md)
+  p.combination = "late-fusion";
   ObjectClassifier c(p);
   c.fit(t.X, blocks, t.labels, t.videos);  // 3 folds by video
   const auto w = c.blockWeights();
@@ -325,7 +326,7 @@ TEST(LateFusion, IsTheDefaultAndScoresAreTheWeightedScaledSumOfPerDescriptorClas
   const nlohmann::json params = a.getJson("classifier/params");
   EXPECT_EQ(params.at("combination"), "late-fusion");
   Eigen::MatrixXd want = Eigen::MatrixXd::Zero(3, t.labels.size());
-  ClassifierParams single;
+  ClassifierParams single;  // one descriptor: the combination does not apply
   for (const auto& b : blocks) {
     if (w.at(b) == 0) continue;
     ObjectClassifier s(single);
@@ -338,7 +339,7 @@ TEST(LateFusion, IsTheDefaultAndScoresAreTheWeightedScaledSumOfPerDescriptorClas
   again.fit(t.X, blocks, t.labels, t.videos);
   EXPECT_EQ(again.scores(t.X), c.scores(t.X));
   // Given block weights mean the concatenation (their design matrix), as before.
-  ClassifierParams q;
+  ClassifierParams q = p;
   q.block_weights = {{"spin", 2.0}};
   ObjectClassifier cat(q);
   cat.fit(t.X, blocks, t.labels, t.videos);

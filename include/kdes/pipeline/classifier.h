@@ -24,7 +24,7 @@
 // (at most block_weight_passes). Deterministic; the chosen weights are stored in the model.
 // Scores: linear SVM decision values per class; RBF SVM the fraction of pairwise votes.
 //
-// Late fusion (combination "late-fusion"). Instead of one SVM on the concatenation, one
+// Late fusion (combination "late-fusion", an option). Instead of one SVM on the concatenation, one
 // classifier per descriptor (as that descriptor alone: power + linear SVM, covariance
 // standardised + RBF SVM); the recogniser's score of a class is sum_d w_d s_d S_d, S_d
 // the descriptor's score. Scales s_d and weights w_d come from the TRAINING frames only:
@@ -66,10 +66,11 @@ struct ClassifierParams {
   bool auto_block_weights = false;                  ///< choose them by cross-validation (see above)
   std::vector<double> block_weight_grid{0.5, 1, 2};  ///< candidate weights per block
   int block_weight_passes = 2;                      ///< coordinate-descent passes at most
-  /// Several descriptors: "late-fusion" (default; see above) or "concatenation" (one SVM on
-  /// the stacked blocks: block_normalization, block_weights, auto_block_weights apply).
+  /// Several descriptors: "concatenation" (default: one SVM on the stacked blocks;
+  /// block_normalization, block_weights, auto_block_weights apply) or "late-fusion" (above;
+  /// measured below concatenation on depth-only category recognition, docs/results.md).
   /// Given block weights or auto_block_weights are the concatenation's and imply it.
-  std::string combination = "late-fusion";
+  std::string combination = "concatenation";
   std::vector<double> fusion_weight_grid{0, 0.5, 1, 2};  ///< candidate late-fusion weights
 };
 
