@@ -64,15 +64,13 @@ int main(int argc, char** argv) {
   io::Dataset dataset;
   try {
     if (!config_file.empty()) config = pipeline::loadConfigFile(config_file);
-    dataset = io::Dataset::scan(root).filtered(ds_flags.filter);
+    dataset = ds_flags.select(root, [](const std::string& m) { std::cerr << "kdes_extract: warning: not a frame file: " << m << "\n"; });
   } catch (const std::exception& e) {
     err(e.what());
     return app::kInputError;
   }
-  for (const auto& m : dataset.malformed()) std::cerr << "kdes_extract: warning: not a frame file: " << m << "\n";
-  if (dataset.empty()) {
-    err(root + ": no frames found (expected <category>_<instance>_<video>_<frame>_depthcrop.png files" +
-        std::string(ds_flags.filter.categories.empty() && ds_flags.filter.instances.empty() ? "" : " matching the filters") + ")");
+  if (const std::string why = pipeline::missingColorReason(types, config, dataset); !why.empty()) {
+    err(root + ": " + why);
     return app::kInputError;
   }
   if (threads > 0) omp_set_num_threads(threads);
@@ -91,9 +89,13 @@ int main(int argc, char** argv) {
     }
     pipeline::LocalExtractor local(config, types);
     pipeline::Codebooks books;
+    // Codebooks made for other descriptors (a superset) serve if every descriptor asked for
+    // here has its codebook made with the same parameters (pipeline::codebookMismatch).
     auto codebooksMatch = [&](const io::ModelArchive& a) {
-      if (!a.contains("config") || a.getJson("config") != stored_config)
-        throw std::runtime_error(a.source() + ": codebooks were learned with other descriptors or parameters");
+      if (!a.contains("config"))
+        throw std::runtime_error(a.source() + ": not a codebook file of kdes_extract (no config entry)");
+      if (const std::string why = pipeline::codebookMismatch(a.getJson("config"), types, config); !why.empty())
+        throw std::runtime_error(a.source() + ": the codebooks do not fit this run: " + why);
     };
     if (!codebooks_from.empty()) {
       const fs::path from = fs::is_directory(codebooks_from) ? fs::path(codebooks_from) / "codebooks.h5" : fs::path(codebooks_from);
@@ -150,7 +152,13 @@ int main(int argc, char** argv) {
       return sum.failed ? app::kPartialFailure : app::kOk;
     }
     std::cout << sum.store_path << "\n";
+    // Text exports of an earlier store are out of step with the new one: removed (and
+    // rewritten below when --export asks for them).
+    for (const auto& p : pipeline::removeStaleExports(out)) std::cerr << "removed stale export " << p << "\n";
     if (export_fmt == "libsvm") {
+      std::cerr << "export: raw values of the store (EMK vectors and log-covariance vectors, NOT transformed; "
+                   "kdes_train's classifier applies sign(x)|x|^" << config.power
+                << " to EMK values and standardises covariance, then l2-normalises each block when combining)\n";
       const auto store = pipeline::FeatureStore::load(sum.store_path);
       for (const auto& [name, m] : store.features) {
         for (bool inst : {false, true}) {
@@ -159,6 +167,10 @@ int main(int argc, char** argv) {
           std::cout << p << "\n";
         }
       }
+    }
+    if (sum.failed_total > 0 && sum.failed_total == sum.total) {
+      err("no frame could be described (" + std::to_string(sum.total) + " failed; reasons in the store's failures/)");
+      return app::kInputError;
     }
     return sum.failed_total ? app::kPartialFailure : app::kOk;
   } catch (const std::exception& e) {

@@ -1,15 +1,13 @@
 // kdes_info: summary of an RGB-D Object Dataset folder and per-frame statistics
 // (crop size, fraction of valid depth, back-projected extent in metres).
 // Exit codes: 0 ok, 1 usage, 2 input error, 3 some frames could not be loaded.
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
 
+#include "app_common.h"
 #include "kdes/geometry/back_projection.h"
-#include "kdes/io/dataset.h"
-#include "kdes/version.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"Summarise an RGB-D Object Dataset folder (category/instance/<frame files>)"};
@@ -18,33 +16,27 @@ int main(int argc, char** argv) {
       "  kdes_info data/synthetic\n"
       "  kdes_info ../shared/data/rgbd-object-sample --subsample 5 --instance apple_1 --frames 0\n"
       "Exit codes: 0 ok, 1 usage, 2 input error, 3 some frames failed to load.");
+  kdes::app::setupApp(app);
   std::string root;
-  kdes::io::DatasetFilter filter;
+  kdes::app::DatasetFlags ds_flags;
   int max_frames = 10;
   app.add_option("DATASET_DIR", root, "dataset root")->required();
-  app.add_option("--subsample", filter.subsample, "keep every k-th frame of each video")->check(CLI::PositiveNumber);
-  app.add_option("--category", filter.categories, "only these categories");
-  app.add_option("--instance", filter.instances, "only these instances (e.g. apple_1)");
-  app.add_option("--video", filter.videos, "only these videos (1, 2, 4)");
+  ds_flags.add(app);
   app.add_option("--frames", max_frames, "print per-frame statistics for the first N frames (0 = all)");
-  app.set_version_flag("--version", std::string("kdes ") + KDES_VERSION_STRING);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 1;
-  }
+  if (int rc = kdes::app::parse(app, argc, argv); rc >= 0) return rc;
 
-  kdes::io::Dataset ds;
+  kdes::io::Dataset ds, scanned;
   try {
-    ds = kdes::io::Dataset::scan(root).filtered(filter);
+    scanned = kdes::io::Dataset::scan(root);
+    ds = scanned.filtered(ds_flags.filter);
   } catch (const std::exception& e) {
     std::cerr << "kdes_info: " << e.what() << "\n";
-    return 2;
+    return kdes::app::kInputError;
   }
   ds.printSummary(std::cout);
   if (ds.empty()) {
-    std::cerr << "kdes_info: " << root << ": no frames found (expected <category>_<instance>_<video>_<frame>_depthcrop.png files)\n";
-    return 2;
+    std::cerr << "kdes_info: " << ds_flags.whyEmpty(scanned) << "\n";
+    return kdes::app::kInputError;
   }
 
   std::cout << "\n" << std::left << std::setw(28) << "frame" << std::right << std::setw(10) << "size"

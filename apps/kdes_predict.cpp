@@ -26,6 +26,61 @@ struct Item {
   std::optional<io::FrameId> id;
 };
 
+/// The .pcd files under `dir` (recursively, following symlinked folders), in natural order.
+std::vector<std::string> pcdFiles(const std::string& dir) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  fs::recursive_directory_iterator it(dir, fs::directory_options::follow_directory_symlink |
+                                               fs::directory_options::skip_permission_denied, ec), end;
+  for (; !ec && it != end; it.increment(ec)) {
+    if (it.depth() > 8) it.disable_recursion_pending();  // symlink loops
+    if (it->path().extension() == ".pcd") out.push_back(it->path().string());
+  }
+  std::sort(out.begin(), out.end(), io::naturalLess);
+  return out;
+}
+
+/// Reads a .pcd cloud and turns it into a frame (geometry::frameFromCloud). Axes:
+/// "camera" (X right, Y down, Z forward), "dataset" (the RGB-D Object Dataset's PCDs:
+/// x right, y forward, z up) or "auto": the depth axis is whichever of y and z has the
+/// larger median (in a 640 x 480 view with f = 570 px a lateral offset is at most 0.56
+/// of the depth, so the depth axis always has the larger median).
+io::RGBDFrame loadCloudFrame(const std::string& in, const std::string& axes, const geometry::Intrinsics& K) {
+  pcl::PointCloud<pcl::PointXYZRGB> cloud;
+  if (!fs::exists(in)) throw io::FrameError(io::FrameError::Kind::MissingFile, in, "file does not exist");
+  // Read the untyped cloud first: PCL's typed conversion indexes
+  // point 0 of an empty cloud (undefined behaviour in PCL 1.13).
+  pcl::PCLPointCloud2 blob;
+  if (pcl::io::loadPCDFile(in, blob) < 0)
+    throw io::FrameError(io::FrameError::Kind::CorruptImage, in, "not a readable PCD file");
+  if (static_cast<std::uint64_t>(blob.width) * blob.height == 0 || blob.data.empty())
+    throw io::FrameError(io::FrameError::Kind::CorruptImage, in, "PCD file holds no points");
+  pcl::fromPCLPointCloud2(blob, cloud);
+  bool dataset_axes = axes == "dataset";
+  if (axes == "auto") {
+    std::vector<float> ys, zs;
+    for (const auto& p : cloud)
+      if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) ys.push_back(p.y), zs.push_back(p.z);
+    if (!ys.empty()) {
+      const std::size_t m = ys.size() / 2;
+      std::nth_element(ys.begin(), ys.begin() + static_cast<long>(m), ys.end());
+      std::nth_element(zs.begin(), zs.begin() + static_cast<long>(m), zs.end());
+      dataset_axes = ys[m] > zs[m];
+    }
+  }
+  if (dataset_axes)
+    for (auto& p : cloud) {
+      const float x = p.x, y = p.y, z = p.z;
+      p.x = x, p.y = -z, p.z = y;
+    }
+  try {
+    return geometry::frameFromCloud(cloud, K);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(in + ": " + e.what() + " (read with --pcd-axes " + (dataset_axes ? "dataset" : "camera") +
+                             "; the other convention is --pcd-axes " + (dataset_axes ? "camera" : "dataset") + ")");
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -38,7 +93,7 @@ int main(int argc, char** argv) {
       "  kdes_predict --model model.h5 object.pcd --pcd-axes camera\n"
       "Output: one line per input frame: <frame> <label> <score> (or JSON lines with --json).\n"
       "Exit codes: 0 ok, 1 usage, 2 input error (bad model, no input), 3 some inputs failed.");
-  std::string model_path, descriptors, pcd_axes = "camera";
+  std::string model_path, descriptors, pcd_axes = "auto";
   std::vector<std::string> inputs;
   int threads = 0;
   bool json = false, evaluate = false;
@@ -50,8 +105,10 @@ int main(int argc, char** argv) {
   app.add_flag("--json", json, "JSON lines: frame, label, score, scores per class");
   app.add_flag("--evaluate", evaluate, "compare with the labels in the frames' names; print accuracy");
   app.add_option("--descriptors", descriptors, "fail unless the model uses exactly these descriptors");
-  app.add_option("--pcd-axes", pcd_axes, "camera: X right, Y down, Z forward; dataset: the RGB-D Object Dataset's PCDs (y forward, z up)")
-      ->check(CLI::IsMember({"camera", "dataset"}))->capture_default_str();
+  app.add_option("--pcd-axes", pcd_axes,
+                 "camera: X right, Y down, Z forward; dataset: the RGB-D Object Dataset's PCDs (y forward, z up); "
+                 "auto: the one whose depth axis (Z or y) has the larger median")
+      ->check(CLI::IsMember({"auto", "camera", "dataset"}))->capture_default_str();
   if (int rc = app::parse(app, argc, argv); rc >= 0) return rc;
   auto err = [](const std::string& m) { std::cerr << "kdes_predict: " << m << "\n"; };
   if (threads > 0) omp_set_num_threads(threads);
@@ -78,18 +135,35 @@ int main(int argc, char** argv) {
   }
 
   std::vector<Item> items;
+  auto addCloud = [&](const std::string& path) {
+    const std::string stem = fs::path(path).stem().string();
+    const geometry::Intrinsics K = rec->config().intrinsics;
+    items.push_back({stem,
+                     [path, pcd_axes, K, stem] {
+                       io::RGBDFrame f = loadCloudFrame(path, pcd_axes, K);
+                       if (auto id = io::parseFrameId(stem)) f.id = *id;
+                       return f;
+                     },
+                     io::parseFrameId(stem)});
+  };
   for (const auto& in : inputs) {
     std::error_code ec;
     if (fs::is_directory(in, ec)) {
       io::Dataset ds;
       try {
-        ds = io::Dataset::scan(in).filtered(ds_flags.filter);
+        ds = ds_flags.select(in);
       } catch (const std::exception& e) {
-        err(e.what());
-        return app::kInputError;
+        // A folder of .pcd clouds (no frame files) is read cloud by cloud.
+        std::vector<std::string> clouds = pcdFiles(in);
+        if (clouds.empty() || ds_flags.any()) {
+          err(e.what());
+          return app::kInputError;
+        }
+        for (const auto& c : clouds) addCloud(c);
+        continue;
       }
-      if (ds.empty()) {
-        err(in + ": no frames found");
+      if (const std::string why = pipeline::missingColorReason(rec->types(), rec->config(), ds); !why.empty()) {
+        err(model_path + " needs colour: " + in + ": " + why);
         return app::kInputError;
       }
       for (const auto& e : ds.entries()) {
@@ -97,30 +171,7 @@ int main(int argc, char** argv) {
         items.push_back({e.id.name(), [p] { return io::loadFrame(p); }, e.id});
       }
     } else if (fs::path(in).extension() == ".pcd") {
-      const bool dataset_axes = pcd_axes == "dataset";
-      const std::string stem = fs::path(in).stem().string();
-      items.push_back({stem,
-                       [in, dataset_axes, &rec, stem] {
-                         pcl::PointCloud<pcl::PointXYZRGB> cloud;
-                         if (!fs::exists(in)) throw io::FrameError(io::FrameError::Kind::MissingFile, in, "file does not exist");
-                         // Read the untyped cloud first: PCL's typed conversion indexes
-                         // point 0 of an empty cloud (undefined behaviour in PCL 1.13).
-                         pcl::PCLPointCloud2 blob;
-                         if (pcl::io::loadPCDFile(in, blob) < 0)
-                           throw io::FrameError(io::FrameError::Kind::CorruptImage, in, "not a readable PCD file");
-                         if (static_cast<std::uint64_t>(blob.width) * blob.height == 0 || blob.data.empty())
-                           throw io::FrameError(io::FrameError::Kind::CorruptImage, in, "PCD file holds no points");
-                         pcl::fromPCLPointCloud2(blob, cloud);
-                         if (dataset_axes)
-                           for (auto& p : cloud) {
-                             const float x = p.x, y = p.y, z = p.z;
-                             p.x = x, p.y = -z, p.z = y;
-                           }
-                         io::RGBDFrame f = geometry::frameFromCloud(cloud, rec->config().intrinsics);
-                         if (auto id = io::parseFrameId(stem)) f.id = *id;
-                         return f;
-                       },
-                       io::parseFrameId(stem)});
+      addCloud(in);
     } else {
       std::string stem;
       io::FrameFileKind kind;
@@ -166,7 +217,7 @@ int main(int argc, char** argv) {
       predicted.push_back(p.label);
     }
   }
-  if (evaluate) {
+  if (evaluate && static_cast<std::size_t>(failed) < items.size()) {
     if (truth.empty()) {
       err("--evaluate: no input frame has a parsable name to take its label from");
       return app::kInputError;
@@ -187,7 +238,7 @@ int main(int argc, char** argv) {
   }
   if (failed) {
     std::cerr << "kdes_predict: " << failed << " of " << items.size() << " inputs failed\n";
-    return app::kPartialFailure;
+    return static_cast<std::size_t>(failed) == items.size() ? app::kInputError : app::kPartialFailure;
   }
   return app::kOk;
 }

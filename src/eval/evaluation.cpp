@@ -220,12 +220,29 @@ nlohmann::json toJson(const EvaluationReport& r) {
   return j;
 }
 
+std::string excludedSummary(const EvaluationReport& r) {
+  std::vector<std::string> excluded;
+  for (const auto& s : r.splits) excluded.insert(excluded.end(), s.excluded.begin(), s.excluded.end());
+  if (excluded.empty()) return {};
+  std::ostringstream os;
+  const bool category = r.label == LabelKind::Category;
+  os << "  left out: " << excluded.size();
+  if (category && !r.splits.empty() && r.splits[0].num_categories > 0 && r.protocol == "category")
+    os << " of " << excluded.size() + static_cast<std::size_t>(r.splits[0].num_categories) << " categories";
+  else
+    os << (category ? (excluded.size() == 1 ? " category" : " categories") : (excluded.size() == 1 ? " instance" : " instances"));
+  os << " (the accuracy is over the others)\n";
+  for (const auto& e : excluded) os << "    " << e << "\n";
+  return os.str();
+}
+
 std::string summaryTable(const EvaluationReport& r) {
   std::ostringstream os;
   os << "protocol " << r.protocol << " (" << labelKindName(r.label) << " recognition, " << r.splits.size()
      << " split(s)";
   if (!r.splits.empty()) os << ", " << r.splits[0].train.size() << " train / " << r.splits[0].test.size() << " test frames";
   os << ")\n";
+  os << excludedSummary(r);
   std::size_t w = 12;
   for (const auto& m : r.results) w = std::max(w, m.name.size());
   char buf[256];
@@ -255,6 +272,7 @@ std::vector<std::string> writeReport(const EvaluationReport& r, const std::strin
      << " split(s)";
   if (!r.splits.empty()) md << " (first split: " << r.splits[0].train.size() << " training and " << r.splits[0].test.size() << " test frames)";
   md << ".\n\n";
+  if (const std::string left = excludedSummary(r); !left.empty()) md << "```\n" << left << "```\n\n";
   // Table laid out like the papers' (descriptor rows, accuracy column: mean +- sd over trials).
   bool any_cv = false;
   for (const auto& m : r.results) any_cv = any_cv || !m.train_cv.empty();

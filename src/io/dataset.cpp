@@ -53,8 +53,14 @@ Dataset Dataset::scan(const std::string& root) {
   std::map<std::string, Group> groups;
   Dataset ds;
   ds.root_ = root;
-  fs::recursive_directory_iterator it(root, fs::directory_options::skip_permission_denied, ec), end;
+  // Symlinked folders are followed (subsets are often assembled from links to instance
+  // folders); each real folder is listed once, so a link to an ancestor (a loop) or a
+  // second link to the same folder adds nothing.
+  fs::recursive_directory_iterator it(
+      root, fs::directory_options::skip_permission_denied | fs::directory_options::follow_directory_symlink, ec), end;
   if (ec) throw FrameError(FrameError::Kind::Unreadable, root, "cannot list folder: " + ec.message());
+  std::set<std::string> listed;  // canonical paths of the folders entered
+  listed.insert(fs::weakly_canonical(root, ec).string());
   for (; it != end; it.increment(ec)) {
     if (ec) break;
     // Anything named like a frame file is taken, whatever it is (a regular file, a folder,
@@ -64,6 +70,21 @@ Dataset Dataset::scan(const std::string& root) {
     const bool is_dir = it->is_directory(tec);
     const std::string filename = it->path().filename().string();
     const std::string ext = it->path().extension().string();
+    if (is_dir && it->is_symlink(tec)) {
+      std::error_code cec;
+      const fs::path real = fs::canonical(it->path(), cec);
+      if (cec || !listed.insert(real.string()).second) {
+        it.disable_recursion_pending();  // a loop, or a folder already listed
+        continue;
+      }
+    } else if (is_dir) {
+      std::error_code cec;
+      const fs::path real = fs::canonical(it->path(), cec);
+      if (!cec && !listed.insert(real.string()).second) {
+        it.disable_recursion_pending();  // reached before through a link
+        continue;
+      }
+    }
     if (ext != ".png" && ext != ".txt") continue;  // SOURCE.md, .pcd, ... are not frame files
     std::string stem;
     FrameFileKind kind;

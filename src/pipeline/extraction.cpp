@@ -47,6 +47,25 @@ void parseShard(const std::string& text, int& index, int& count) {
   }
 }
 
+std::vector<std::string> removeStaleExports(const std::string& output_dir) {
+  std::vector<std::string> removed;
+  std::error_code ec;
+  if (!fs::is_directory(output_dir, ec)) return removed;
+  auto endsWith = [](const std::string& s, const std::string& t) {
+    return s.size() >= t.size() && s.compare(s.size() - t.size(), t.size(), t) == 0;
+  };
+  for (const auto& e : fs::directory_iterator(output_dir, ec)) {
+    const std::string name = e.path().filename().string();
+    bool is_export = false;
+    for (const char* suffix : {".category.libsvm", ".instance.libsvm", ".category.libsvm.classes", ".instance.libsvm.classes"})
+      is_export = is_export || endsWith(name, suffix);
+    if (!is_export || !e.is_regular_file(ec)) continue;
+    if (fs::remove(e.path(), ec)) removed.push_back(e.path().string());
+  }
+  std::sort(removed.begin(), removed.end());
+  return removed;
+}
+
 ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn& features,
                                 const ExtractionOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -96,6 +115,29 @@ ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn
     for (const auto& id : p.frames) done.insert(id.name());
     for (const auto& f : p.failed_frames) done.insert(f);
     part_files.push_back(e.path());
+  }
+
+  // The selection is part of the folder's configuration: a features.h5 of other frames
+  // (an earlier command with other filters) would be taken for this run's store.
+  std::set<std::string> selected;
+  for (const auto& entry : dataset.entries()) selected.insert(entry.id.name());
+  const fs::path store_file = out / "features.h5";
+  if (fs::exists(store_file, ec)) {
+    std::set<std::string> stored;
+    bool same = false;
+    try {
+      const FeatureStoreReader old(store_file.string());
+      for (const auto& id : old.metadata().frames) stored.insert(id.name());
+      for (const auto& f : old.metadata().failed_frames) stored.insert(f);
+      same = stored == selected;
+    } catch (const std::exception&) {
+      same = false;  // unreadable: rewritten by the merge
+    }
+    if (!same) {
+      fs::remove(store_file, ec);
+      log("removed " + store_file.string() + ": it held another selection of frames (" + std::to_string(stored.size()) +
+          " frames; this run selects " + std::to_string(selected.size()) + "); it is rewritten when every selected frame is done");
+    }
   }
 
   ExtractionSummary sum;
@@ -197,8 +239,8 @@ ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn
     first[i] = index.frames.size();
     count[i] = p.frames.size();
     index.frames.insert(index.frames.end(), p.frames.begin(), p.frames.end());
-    index.failed_frames.insert(index.failed_frames.end(), p.failed_frames.begin(), p.failed_frames.end());
-    index.failure_reasons.insert(index.failure_reasons.end(), p.failure_reasons.begin(), p.failure_reasons.end());
+    for (std::size_t k = 0; k < p.failed_frames.size(); ++k)
+      if (selected.count(p.failed_frames[k])) index.addFailure(p.failed_frames[k], p.failure_reasons[k]);
     if (p.frames.empty()) continue;
     bool same = p.features.size() == dims.size();
     for (const auto& [name, m] : p.features) same = same && dims.count(name) && dims.at(name) == m.rows();
@@ -207,10 +249,20 @@ ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn
   }
   for (const auto& entry : dataset.entries())
     if (!present.count(entry.id.name())) return sum;  // other shards (or a stopped run) pending
-  const std::vector<int> order = index.sortedOrder();
-  std::vector<long> final_row(index.frames.size(), -1);  // -1: a duplicate, dropped
+  // Rows of frames outside the selection are dropped like duplicates (-1): their parts
+  // stay as a cache, the store holds the selection only.
+  std::vector<int> order;
+  for (int k : index.sortedOrder())
+    if (selected.count(index.frames[static_cast<std::size_t>(k)].name())) order.push_back(k);
+  std::vector<long> final_row(index.frames.size(), -1);  // -1: a duplicate or not selected, dropped
   for (std::size_t k = 0; k < order.size(); ++k) final_row[static_cast<std::size_t>(order[k])] = static_cast<long>(k);
   const std::vector<io::FrameId> unsorted = index.frames;  // the parts' frames, in part order
+  {
+    std::vector<io::FrameId> kept;
+    for (const io::FrameId& id : index.frames)
+      if (selected.count(id.name())) kept.push_back(id);
+    index.frames = std::move(kept);
+  }
   index.sortFrames();  // the merged store's frames and failures
 
   sum.store_path = (out / "features.h5").string();

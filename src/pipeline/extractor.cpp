@@ -5,6 +5,7 @@
 #include <pcl/features/normal_3d_omp.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <stdexcept>
 
 #include "kdes/core/sampling.h"
@@ -42,6 +43,83 @@ LocalDescriptors cloudLocalDescriptors(const Cloud& output, const Feature& est, 
 }
 
 }  // namespace
+
+LocalDescriptors cloudDescriptors(DescriptorType t, const pcl::PointCloud<pcl::PointXYZRGB>::ConstPtr& cloud,
+                                  const PipelineConfig& config_) {
+  if (!needsCloud(t)) throw std::invalid_argument("cloudDescriptors: " + descriptorName(t) + " is not a point-cloud descriptor");
+  if (!cloud) throw std::invalid_argument("cloudDescriptors: no cloud");
+  const int W = static_cast<int>(cloud->width), H = static_cast<int>(cloud->height);
+  {
+    if (t == DescriptorType::Size) {
+      SizeKDES<pcl::PointXYZRGB> est;
+      setupGrid(est, config_.size.grid_step, config_.size.window, config_.seed);
+      est.setDefinition(config_.size.paper_definition ? SizeDefinition::Paper : SizeDefinition::Package);
+      est.setMaxPoints(config_.size.max_points);
+      est.setGamma(config_.size.gamma);
+      est.setBasis(0.0, config_.size.basis_max, config_.size.basis_size);
+      est.setDimension(config_.size.dim);
+      est.setInputCloud(cloud);
+      pcl::PointCloud<SizeKDESSignature50> o;
+      est.compute(o);
+      return cloudLocalDescriptors(o, est, W, H);
+    }
+    if (t == DescriptorType::KPCA) {
+      KPCAShape<pcl::PointXYZRGB> est;
+      setupGrid(est, config_.kpca.grid_step, config_.kpca.window, config_.seed);
+      est.setRadiusSearch(config_.kpca.radius);
+      est.setMaxPoints(config_.kpca.max_points);
+      est.setGamma(config_.kpca.gamma);
+      est.setDimension(config_.kpca.dim);
+      est.setInputCloud(cloud);
+      pcl::PointCloud<KPCAShapeSignature50> o;
+      est.compute(o);
+      return cloudLocalDescriptors(o, est, W, H);
+    }
+    if (t == DescriptorType::Spin) {
+      auto normals = std::make_shared<pcl::PointCloud<pcl::Normal>>();
+      const NormalParams& np = config_.spin.normals;
+      if (np.method == "depth") {
+        DepthNormalEstimation<pcl::PointXYZRGB, pcl::Normal> ne;
+        ne.setNumberOfThreads(1);
+        ne.setHalfWindow(np.half_window);
+        ne.setDepthBand(np.depth_band);
+        ne.setDepthQuantum(np.depth_quantum);
+        ne.setInputCloud(cloud);
+        ne.compute(*normals);
+      } else if (np.method == "pcl") {
+        pcl::NormalEstimationOMP<pcl::PointXYZRGB, pcl::Normal> ne(1);
+        ne.setRadiusSearch(np.pcl_radius);
+        ne.setViewPoint(0, 0, 0);
+        ne.setInputCloud(cloud);
+        ne.compute(*normals);
+        // The package's convention (n . p >= 0), so spin attributes match either way.
+        for (std::size_t i = 0; i < normals->size(); ++i) {
+          auto& n = (*normals)[i];
+          const auto& p = (*cloud)[i];
+          if (n.normal_x * p.x + n.normal_y * p.y + n.normal_z * p.z < 0) {
+            n.normal_x = -n.normal_x;
+            n.normal_y = -n.normal_y;
+            n.normal_z = -n.normal_z;
+          }
+        }
+      } else {
+        throw std::invalid_argument("spin.normals.method must be \"depth\" or \"pcl\", got \"" + np.method + "\"");
+      }
+      SpinKDES<pcl::PointXYZRGB, pcl::Normal> est;
+      setupGrid(est, config_.spin.grid_step, config_.spin.window, config_.seed);
+      est.setRadiusSearch(config_.spin.radius);
+      est.setMinPoints(config_.spin.min_points);
+      est.setMaxPoints(config_.spin.max_points);
+      est.setDimension(config_.spin.dim);
+      est.setInputCloud(cloud);
+      est.setInputNormals(normals);
+      pcl::PointCloud<SpinKDESSignature200> o;
+      est.compute(o);
+      return cloudLocalDescriptors(o, est, W, H);
+    }
+  }
+  return {};
+}
 
 struct LocalExtractor::Impl {
   image::GradientKDES depth_gradient, rgb_gradient;
@@ -89,74 +167,8 @@ FrameDescriptors LocalExtractor::extract(const io::RGBDFrame& frame) const {
   if (cloud_needed) {
     auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZRGB>>();
     geometry::backProject(frame, config_.intrinsics, *cloud);
-    const int W = static_cast<int>(cloud->width), H = static_cast<int>(cloud->height);
-    if (has(types_, DescriptorType::Size)) {
-      SizeKDES<pcl::PointXYZRGB> est;
-      setupGrid(est, config_.size.grid_step, config_.size.window, config_.seed);
-      est.setDefinition(config_.size.paper_definition ? SizeDefinition::Paper : SizeDefinition::Package);
-      est.setMaxPoints(config_.size.max_points);
-      est.setGamma(config_.size.gamma);
-      est.setBasis(0.0, config_.size.basis_max, config_.size.basis_size);
-      est.setDimension(config_.size.dim);
-      est.setInputCloud(cloud);
-      pcl::PointCloud<SizeKDESSignature50> o;
-      est.compute(o);
-      out.local[DescriptorType::Size] = cloudLocalDescriptors(o, est, W, H);
-    }
-    if (has(types_, DescriptorType::KPCA)) {
-      KPCAShape<pcl::PointXYZRGB> est;
-      setupGrid(est, config_.kpca.grid_step, config_.kpca.window, config_.seed);
-      est.setRadiusSearch(config_.kpca.radius);
-      est.setMaxPoints(config_.kpca.max_points);
-      est.setGamma(config_.kpca.gamma);
-      est.setDimension(config_.kpca.dim);
-      est.setInputCloud(cloud);
-      pcl::PointCloud<KPCAShapeSignature50> o;
-      est.compute(o);
-      out.local[DescriptorType::KPCA] = cloudLocalDescriptors(o, est, W, H);
-    }
-    if (has(types_, DescriptorType::Spin)) {
-      auto normals = std::make_shared<pcl::PointCloud<pcl::Normal>>();
-      const NormalParams& np = config_.spin.normals;
-      if (np.method == "depth") {
-        DepthNormalEstimation<pcl::PointXYZRGB, pcl::Normal> ne;
-        ne.setNumberOfThreads(1);
-        ne.setHalfWindow(np.half_window);
-        ne.setDepthBand(np.depth_band);
-        ne.setDepthQuantum(np.depth_quantum);
-        ne.setInputCloud(cloud);
-        ne.compute(*normals);
-      } else if (np.method == "pcl") {
-        pcl::NormalEstimationOMP<pcl::PointXYZRGB, pcl::Normal> ne(1);
-        ne.setRadiusSearch(np.pcl_radius);
-        ne.setViewPoint(0, 0, 0);
-        ne.setInputCloud(cloud);
-        ne.compute(*normals);
-        // The package's convention (n . p >= 0), so spin attributes match either way.
-        for (std::size_t i = 0; i < normals->size(); ++i) {
-          auto& n = (*normals)[i];
-          const auto& p = (*cloud)[i];
-          if (n.normal_x * p.x + n.normal_y * p.y + n.normal_z * p.z < 0) {
-            n.normal_x = -n.normal_x;
-            n.normal_y = -n.normal_y;
-            n.normal_z = -n.normal_z;
-          }
-        }
-      } else {
-        throw std::invalid_argument("spin.normals.method must be \"depth\" or \"pcl\", got \"" + np.method + "\"");
-      }
-      SpinKDES<pcl::PointXYZRGB, pcl::Normal> est;
-      setupGrid(est, config_.spin.grid_step, config_.spin.window, config_.seed);
-      est.setRadiusSearch(config_.spin.radius);
-      est.setMinPoints(config_.spin.min_points);
-      est.setMaxPoints(config_.spin.max_points);
-      est.setDimension(config_.spin.dim);
-      est.setInputCloud(cloud);
-      est.setInputNormals(normals);
-      pcl::PointCloud<SpinKDESSignature200> o;
-      est.compute(o);
-      out.local[DescriptorType::Spin] = cloudLocalDescriptors(o, est, W, H);
-    }
+    for (DescriptorType t : {DescriptorType::Size, DescriptorType::KPCA, DescriptorType::Spin})
+      if (has(types_, t)) out.local[t] = cloudDescriptors(t, cloud, config_);
   }
 
   if (has(types_, DescriptorType::Covariance)) {
@@ -259,6 +271,89 @@ Codebooks loadCodebooks(const io::ModelArchive& archive, const std::vector<Descr
     books.emplace(t, pooling::loadEMK(archive, group, config.emk.at(t)));
   }
   return books;
+}
+
+std::vector<DescriptorType> colorDescriptors(const std::vector<DescriptorType>& types, const PipelineConfig& config) {
+  std::vector<DescriptorType> out;
+  for (DescriptorType t : types) {
+    bool color = needsColor(t);
+    if (t == DescriptorType::Covariance) {
+      try {
+        color = CovarianceFeatureSet::parse(config.covariance.features).needsColor();
+      } catch (const std::invalid_argument&) {
+        color = false;  // a bad feature string is reported where the descriptor is built
+      }
+    }
+    if (color) out.push_back(t);
+  }
+  return out;
+}
+
+std::string missingColorReason(const std::vector<DescriptorType>& types, const PipelineConfig& config,
+                               const io::Dataset& dataset) {
+  const std::vector<DescriptorType> need = colorDescriptors(types, config);
+  if (need.empty() || dataset.empty()) return {};
+  for (const auto& e : dataset.entries()) {
+    std::error_code ec;
+    if (!e.paths.color.empty() && std::filesystem::exists(e.paths.color, ec)) return {};
+  }
+  std::string why = "the descriptor" + std::string(need.size() > 1 ? "s " : " ") + joinDescriptorNames(need) +
+                    (need.size() > 1 ? " need" : " needs") +
+                    " the colour images (<stem>_crop.png), and none of the " + std::to_string(dataset.size()) +
+                    " frames has one (depth-only data: use depth descriptors";
+  if (std::find(need.begin(), need.end(), DescriptorType::Covariance) != need.end())
+    why += ", or a covariance feature set without C, I, M such as \"PDNKk\"";
+  return why + ")";
+}
+
+std::string codebookMismatch(const nlohmann::json& stored, const std::vector<DescriptorType>& types,
+                             const PipelineConfig& config) {
+  if (!stored.is_object() || !stored.contains("descriptors") || !stored["descriptors"].is_string() ||
+      !stored.contains("config") || !stored["config"].is_object())
+    return "the codebook file's config entry is not {\"descriptors\": ..., \"config\": {...}}";
+  std::vector<DescriptorType> have;
+  try {
+    have = parseDescriptorList(stored["descriptors"].get<std::string>());
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  const nlohmann::json& old_cfg = stored["config"];
+  const nlohmann::json new_cfg = toJson(config);
+  std::vector<std::string> diffs;
+  auto compare = [&](const std::string& what, const nlohmann::json::json_pointer& ptr) {
+    const nlohmann::json a = old_cfg.contains(ptr) ? old_cfg.at(ptr) : nlohmann::json();
+    const nlohmann::json b = new_cfg.contains(ptr) ? new_cfg.at(ptr) : nlohmann::json();
+    if (a == b) return;
+    if (!a.is_object() || !b.is_object()) {
+      diffs.push_back(what + ": " + ptr.to_string() + " is " + a.dump() + " in the codebooks, " + b.dump() + " here");
+      return;
+    }
+    const nlohmann::json fa = a.flatten(), fb = b.flatten();
+    for (const auto& [k, v] : fb.items())
+      if (!fa.contains(k) || fa.at(k) != v)
+        diffs.push_back(what + ": " + ptr.to_string() + k + " is " + (fa.contains(k) ? fa.at(k).dump() : "absent") +
+                        " in the codebooks, " + v.dump() + " here");
+    for (const auto& [k, v] : fa.items())
+      if (!fb.contains(k)) diffs.push_back(what + ": " + ptr.to_string() + k + " is " + v.dump() + " in the codebooks, absent here");
+  };
+  for (DescriptorType t : types) {
+    if (!isPooled(t)) continue;  // covariance has no codebook
+    const std::string name = descriptorName(t);
+    if (std::find(have.begin(), have.end(), t) == have.end()) {
+      diffs.push_back(name + ": the codebooks were learned for " + joinDescriptorNames(have) + " only");
+      continue;
+    }
+    compare(name, nlohmann::json::json_pointer("/" + name));
+    compare(name, nlohmann::json::json_pointer("/codebook"));
+    compare(name, nlohmann::json::json_pointer("/emk/" + name));
+    if (needsCloud(t)) {
+      compare(name, nlohmann::json::json_pointer("/intrinsics"));
+      compare(name, nlohmann::json::json_pointer("/seed"));
+    }
+  }
+  std::string out;
+  for (const auto& d : diffs) out += (out.empty() ? "" : "; ") + d;
+  return out;
 }
 
 FeatureExtractor::FeatureExtractor(const PipelineConfig& config, const std::vector<DescriptorType>& types,

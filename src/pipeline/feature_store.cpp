@@ -111,9 +111,10 @@ void FeatureStore::append(const FeatureStore& other) {
 void FeatureStore::putMetadata(io::ModelArchive& a) const {
   const FeatureStore& s = *this;
   a.putString("store/kind", "kdes-features");
-  std::vector<std::string> cats;
+  std::vector<std::string> cats, names;
   std::vector<int> inst, video, frame;
   for (const auto& f : s.frames) {
+    names.push_back(f.name());
     cats.push_back(f.category);
     inst.push_back(f.instance);
     video.push_back(f.video);
@@ -123,6 +124,7 @@ void FeatureStore::putMetadata(io::ModelArchive& a) const {
   a.putInts("frames/instance", inst);
   a.putInts("frames/video", video);
   a.putInts("frames/frame", frame);
+  a.putStrings("frames/name", names);  // for readers that want the names (h5py): redundant with the ids
   a.putStrings("failures/frames", s.failed_frames);
   a.putStrings("failures/reasons", s.failure_reasons);
   a.putJson("config", s.config);
@@ -178,6 +180,13 @@ FeatureStoreReader::FeatureStoreReader(const std::string& path) : archive_(path)
   const auto inst = a.getInts("frames/instance", n), video = a.getInts("frames/video", n),
              frame = a.getInts("frames/frame", n);
   for (long i = 0; i < n; ++i) s.frames.push_back({cats[i], inst[i], video[i], frame[i]});
+  if (a.contains("frames/name")) {  // stores before kdes 0.1's frames/name lack it: the ids suffice
+    const auto names = a.getStrings("frames/name");
+    bool same = static_cast<long>(names.size()) == n;
+    for (long i = 0; same && i < n; ++i) same = names[static_cast<std::size_t>(i)] == s.frames[static_cast<std::size_t>(i)].name();
+    if (!same)
+      throw io::ModelFileError(io::ModelFileError::Kind::BadContent, path, "frames/name does not match frames/category, instance, video, frame");
+  }
   for (const auto& name : archive_.names(kFeaturesPrefix)) {
     archive_.matrixInfo(name, io::ModelArchive::EntryKind::MatrixF32, n, -1);  // n x dim
     descriptors_.push_back(name.substr(kFeaturesPrefix.size()));

@@ -39,6 +39,32 @@ TEST(Dataset, ScansCategoryInstanceLayoutInNaturalOrder) {
   EXPECT_TRUE(ds.malformed().empty());
 }
 
+// A subset assembled from symlinks to instance folders (and a symlinked category
+// folder) is scanned like the real folders; a link back to an ancestor (a loop) and a
+// second link to a folder already listed add nothing.
+TEST(Dataset, FollowsSymlinkedFoldersWithLoopProtection) {
+  kdes::test::TempDir tmp;
+  const fs::path real = tmp.path() / "real", subset = tmp.path() / "subset";
+  touchFrame(real / "apple/apple_1", "apple_1_1_1");
+  touchFrame(real / "apple/apple_1", "apple_1_1_2");
+  touchFrame(real / "ball/ball_2", "ball_2_1_1");
+  touchFrame(real / "cap/cap_1", "cap_1_4_7");
+  fs::create_directories(subset / "apple");
+  fs::create_directory_symlink(real / "apple/apple_1", subset / "apple/apple_1");
+  fs::create_directories(subset / "ball");
+  fs::create_directory_symlink(real / "ball/ball_2", subset / "ball/ball_2");
+  fs::create_directory_symlink(real / "cap", subset / "cap");                   // a whole category
+  fs::create_directory_symlink(subset, subset / "apple/loop");                  // loop to the root
+  fs::create_directory_symlink(real / "ball/ball_2", subset / "ball/ball_2_again");  // same folder twice
+  fs::create_directory_symlink(tmp.path() / "nowhere", subset / "dangling");     // a dangling link
+  const Dataset ds = Dataset::scan(subset.string());
+  std::vector<std::string> names;
+  for (const auto& e : ds.entries()) names.push_back(e.id.name());
+  EXPECT_EQ(names, (std::vector<std::string>{"apple_1_1_1", "apple_1_1_2", "ball_2_1_1", "cap_1_4_7"}));
+  for (const auto& e : ds.entries()) EXPECT_TRUE(fs::exists(e.paths.depth)) << e.paths.depth;
+  EXPECT_TRUE(ds.malformed().empty());
+}
+
 TEST(Dataset, ScansAFlatFolderAndReportsMalformedNames) {
   kdes::test::TempDir tmp;
   touchFrame(tmp.path(), "ball_1_1_1");

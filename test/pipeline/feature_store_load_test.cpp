@@ -165,3 +165,36 @@ TEST_F(FeatureStoreLoadTest, TruncatedStoreIsAModelFileError) {
             ModelFileError::Kind::NotModelFile);
   EXPECT_NE(msg.find("cut.h5"), std::string::npos) << msg;
 }
+
+// frames/name: written with every store (for readers that want names, e.g. h5py), checked
+// against the ids on loading; a store written before it existed (no frames/name) loads.
+TEST(FeatureStoreFrameNames, WrittenCheckedAndOptional) {
+  kdes::test::TempDir tmp;
+  const FeatureStore s = sampleStore();
+  const std::string path = (tmp.path() / "s.h5").string();
+  s.save(path);
+  ModelArchive a = ModelArchive::load(path);
+  ASSERT_TRUE(a.contains("frames/name"));
+  std::vector<std::string> want;
+  for (const auto& f : s.frames) want.push_back(f.name());
+  EXPECT_EQ(a.getStrings("frames/name"), want);
+  EXPECT_EQ(want.front(), "apple_1_1_1");
+
+  a.remove("frames/name");  // an old store
+  const std::string old_path = (tmp.path() / "old.h5").string();
+  a.save(old_path);
+  const FeatureStore old = FeatureStore::load(old_path);
+  EXPECT_EQ(old.frames, s.frames);
+
+  std::vector<std::string> wrong = want;
+  std::swap(wrong[0], wrong[1]);
+  a.putStrings("frames/name", wrong);
+  const std::string bad_path = (tmp.path() / "bad.h5").string();
+  a.save(bad_path);
+  try {
+    FeatureStore::load(bad_path);
+    FAIL() << "a frames/name that contradicts the ids was accepted";
+  } catch (const ModelFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("frames/name"), std::string::npos) << e.what();
+  }
+}

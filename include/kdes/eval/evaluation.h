@@ -74,5 +74,9 @@ nlohmann::json toJson(const EvaluationReport& r);
 std::vector<std::string> writeReport(const EvaluationReport& r, const std::string& dir);
 /// The accuracy table as plain text (what kdes_train prints).
 std::string summaryTable(const EvaluationReport& r);
+/// What the splits left out (Split::excluded: categories with one instance, instances
+/// without training frames, ...), counted ("left out: 8 of 10 categories") and listed;
+/// empty when nothing was. Part of summaryTable() and of report.md.
+std::string excludedSummary(const EvaluationReport& r);
 
 }  // namespace kdes::eval

@@ -24,7 +24,8 @@ struct DatasetFilter {
 
 class Dataset {
  public:
-  /// Scans `root` recursively. Files whose names do not parse are collected in
+  /// Scans `root` recursively, following symlinked folders (each real folder is listed
+  /// once: links that loop back to an ancestor or repeat a folder add nothing). Files whose names do not parse are collected in
   /// malformed() rather than failing the scan. Anything named like a frame file is taken
   /// whatever it is (a folder, a dangling link, a pipe in place of a PNG), so loadFrame
   /// reports that frame as bad, naming the path, instead of it vanishing silently.

@@ -6,6 +6,10 @@
 //   <out>/parts/part-<first>-<count>.h5   completed batches (feature stores, atomic)
 //   <out>/features.h5                     the merged store, written once every frame of the
 //                                         dataset (all shards) is in a part
+// Selection: the merged store holds exactly the frames of `dataset` (the run's
+// selection); parts of frames outside it stay in parts/ as a cache for a later run that
+// selects them again, and a features.h5 of another selection is removed when the run
+// starts (it no longer describes the folder's selection).
 // Resuming: frames already in a part (described or failed) are not recomputed; a killed
 // run leaves only complete parts (and at most a hidden temporary file, removed on the
 // next start). Sharding: shard i of n takes the frames whose position in the sorted
@@ -59,6 +63,12 @@ struct ExtractionSummary {
 /// output folder (unwritable, written with another configuration).
 ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn& features,
                                 const ExtractionOptions& options);
+
+/// Removes the text exports kdes_extract --export wrote beside an earlier store
+/// (<descriptor>.category.libsvm, <descriptor>.instance.libsvm and their .classes) from
+/// `output_dir`; returns the removed paths. Called when a new store is merged, so that no
+/// export is left out of step with features.h5.
+std::vector<std::string> removeStaleExports(const std::string& output_dir);
 
 /// Parses "i/n" (1-based i, as Slurm array indices and GNU parallel's {#} count) into a
 /// 0-based index and a count. Throws std::invalid_argument.

@@ -14,6 +14,9 @@
 #include <string>
 #include <vector>
 
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
 #include "kdes/core/local_descriptors.h"
 #include "kdes/io/dataset.h"
 #include "kdes/io/model_archive.h"
@@ -46,6 +49,14 @@ class LocalExtractor {
   std::unique_ptr<Impl> impl_;
 };
 
+/// The local descriptors of a point-cloud descriptor (size, kpca, spin) of an organised
+/// cloud (metres, camera axes, NaN where no reading: geometry::backProject's output) with
+/// the parameters of `config` (spin: normals by config.spin.normals), on the dense grid;
+/// positions are the package's (reference pixel + 0.5). What LocalExtractor::extract
+/// computes for those types. Throws std::invalid_argument for another type.
+LocalDescriptors cloudDescriptors(DescriptorType type, const pcl::PointCloud<pcl::PointXYZRGB>::ConstPtr& cloud,
+                                  const PipelineConfig& config);
+
 /// One fitted EMK per pooled descriptor type.
 using Codebooks = std::map<DescriptorType, pooling::EMK>;
 
@@ -68,6 +79,25 @@ void saveCodebooks(io::ModelArchive& archive, const Codebooks& books);
 /// made with other EMK parameters than `config`.
 Codebooks loadCodebooks(const io::ModelArchive& archive, const std::vector<DescriptorType>& types,
                         const PipelineConfig& config);
+
+/// The descriptors of `types` that need the colour image (<stem>_crop.png) with this
+/// configuration: rgb-gradient, rgb-lbp, color, and covariance when its feature set
+/// holds C, I or M.
+std::vector<DescriptorType> colorDescriptors(const std::vector<DescriptorType>& types, const PipelineConfig& config);
+/// Empty when the frames of `dataset` can serve `types`; otherwise why not, when some of
+/// the descriptors need colour and no frame of the dataset has a colour image ("the
+/// descriptors rgb-gradient need the colour images (<stem>_crop.png); none of the 12
+/// frames has one"). Frames with colour missing here and there are left to fail one by one.
+std::string missingColorReason(const std::vector<DescriptorType>& types, const PipelineConfig& config,
+                               const io::Dataset& dataset);
+/// Whether codebooks learned with `stored` ({"descriptors": "...", "config": {...}}, the
+/// `config` entry of kdes_extract's codebooks.h5) serve `types` with `config`: empty if
+/// so, else what differs. Compared per descriptor: it must be among the stored ones, and
+/// the parameters its codebook depends on must be equal (its own section, "codebook",
+/// its "emk" section, and for the point-cloud descriptors "intrinsics" and "seed").
+/// So codebooks learned for a superset serve a subset.
+std::string codebookMismatch(const nlohmann::json& stored, const std::vector<DescriptorType>& types,
+                             const PipelineConfig& config);
 
 /// Frame -> object-level feature vectors by descriptor name (EMK-pooled, or the
 /// covariance vector). The power transform is NOT applied here (it belongs to training).

@@ -6,7 +6,9 @@
 // atomically) with these entries, readable from h5py or MATLAB (docs/feature_store.md):
 //   store/kind             "kdes-features"
 //   frames/category        JSON array of category names, one per frame (row order)
-//   frames/number          int32 n x 3 as three vectors frames/instance, frames/video, frames/frame
+//   frames/instance, frames/video, frames/frame   int32 vectors: the rest of each frame's id
+//   frames/name            JSON array of frame names ("apple_1_1_1"), one per row (stores
+//                          written before it existed lack it and stay readable)
 //   features/<descriptor>  float32 matrix, n rows (frames) x dim columns
 //   failures/frames, failures/reasons   JSON arrays: frames skipped and why
 //   config                 JSON: descriptor set and parameters the features were made with
