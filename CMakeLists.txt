@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.16)
-# C is required: Debian's VTK config (pulled in by PCL) asks for MPI::MPI_C.
+# C is required: PCL's CMake config loads VTK, whose VTK::mpi target links MPI::MPI_C,
+# which FindMPI defines only when C is enabled; FindHDF5's C component compiles C too.
 project(kdes VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
@@ -16,9 +17,16 @@ option(KDES_BUILD_BENCH "Build the Google Benchmark binaries" ON)
 option(KDES_BUILD_APPS "Build the command-line apps" ON)
 option(KDES_WERROR "Treat warnings as errors" OFF)
 option(KDES_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(KDES_BUILD_PYTHON "Build the Python module (when pybind11 is found)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)
+# Installed binaries find libkdes.so relative to themselves ($ORIGIN/../lib), so an
+# install into any prefix runs without LD_LIBRARY_PATH (the Python module sets its own).
+if(NOT DEFINED CMAKE_INSTALL_RPATH)
+  file(RELATIVE_PATH kdes_bin_to_lib "/p/${CMAKE_INSTALL_BINDIR}" "/p/${CMAKE_INSTALL_LIBDIR}")
+  set(CMAKE_INSTALL_RPATH "$ORIGIN/${kdes_bin_to_lib}")
+endif()
 include(kdesWarnings)
 include(kdesDependencies)
 include(kdesLayers)
@@ -33,6 +41,9 @@ endif()
 if(KDES_BUILD_TESTS)
   enable_testing()
   add_subdirectory(test)
+endif()
+if(KDES_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 if(KDES_BUILD_BENCH)
   add_subdirectory(bench)

@@ -1,13 +1,11 @@
-# Finds every dependency of the kdes library. Included by the build and, installed, by
-# kdesConfig.cmake, so a consumer's find_package(kdes) finds the same things.
-include(CMakeFindDependencyMacro)
+# Finds every dependency of the kdes library (for the build). The part a consumer needs
+# (what the public headers include: Eigen, OpenMP, OpenCV core, PCL, nlohmann_json) is
+# in kdesPublicDependencies.cmake, which the installed kdesConfig.cmake includes alone:
+# libsvm, liblinear, HDF5, libyaml and OpenBLAS are private to libkdes.so.
+include(${CMAKE_CURRENT_LIST_DIR}/kdesPublicDependencies.cmake)
 
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
-find_package(PCL 1.10 REQUIRED COMPONENTS common io kdtree search features)
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
-find_package(nlohmann_json 3 REQUIRED)
 
 # libsvm, liblinear and a BLAS ship without CMake configs on Debian.
 if(NOT TARGET kdes_ext::svm)
@@ -25,15 +23,6 @@ if(NOT TARGET kdes_ext::linear)
   set_target_properties(kdes_ext::linear PROPERTIES IMPORTED_LOCATION "${KDES_LIBLINEAR_LIBRARY}"
     INTERFACE_INCLUDE_DIRECTORIES "${KDES_LIBLINEAR_INCLUDE_DIR}"
     INTERFACE_LINK_LIBRARIES "${KDES_BLAS_LIBRARY}")
-endif()
-if(NOT TARGET kdes_ext::pcl)
-  add_library(kdes_ext::pcl INTERFACE IMPORTED)
-  # PCL headers are system headers: their warnings are not ours.
-  set_target_properties(kdes_ext::pcl PROPERTIES
-    INTERFACE_SYSTEM_INCLUDE_DIRECTORIES "${PCL_INCLUDE_DIRS}"
-    INTERFACE_INCLUDE_DIRECTORIES "${PCL_INCLUDE_DIRS}"
-    INTERFACE_LINK_LIBRARIES "pcl_common;pcl_io;pcl_kdtree;pcl_search;pcl_features;FLANN::FLANN"
-    INTERFACE_COMPILE_OPTIONS "${PCL_DEFINITIONS}")
 endif()
 if(NOT TARGET kdes_ext::hdf5)
   add_library(kdes_ext::hdf5 INTERFACE IMPORTED)

@@ -15,4 +15,13 @@ configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/kdesConfig.cmake.in
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/kdesConfigVersion.cmake
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/kdesConfig.cmake ${PROJECT_BINARY_DIR}/kdesConfigVersion.cmake
-  ${PROJECT_SOURCE_DIR}/cmake/kdesDependencies.cmake DESTINATION ${KDES_CMAKE_DIR})
+  ${PROJECT_SOURCE_DIR}/cmake/kdesPublicDependencies.cmake DESTINATION ${KDES_CMAKE_DIR})
+
+# pkg-config: kdes.pc (Requires: the .pc files of the public headers' dependencies).
+# Debian's PCL 1.13 .pc files are unversioned (pcl_common.pc ...).
+# Relocatable: the prefix is found from the .pc file's own folder (${pcfiledir}), so an
+# install with cmake --install --prefix P works from P.
+file(RELATIVE_PATH KDES_PC_UP "/kdes-prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/kdes-prefix")
+string(REGEX REPLACE "/$" "" KDES_PC_UP "${KDES_PC_UP}")
+configure_file(${PROJECT_SOURCE_DIR}/cmake/kdes.pc.in ${PROJECT_BINARY_DIR}/kdes.pc @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/kdes.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

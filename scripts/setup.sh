@@ -11,6 +11,8 @@ PACKAGES=(
   libhdf5-dev nlohmann-json3-dev libcli11-dev libyaml-dev
   libgtest-dev libbenchmark-dev
   liblinear-tools libsvm-tools   # tests compare the wrappers with the libraries' own tools
+  pybind11-dev python3-pybind11 python3-dev   # the kdes Python module (python/)
+  python3-numpy python3-pytest python3-sklearn  # its tests and docs/python.md's example
 )
 # Extra packages a caller needs (e.g. scripts/test_fuzz.sh: clang and its libFuzzer runtime).
 PACKAGES+=("$@")

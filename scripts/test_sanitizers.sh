@@ -20,11 +20,14 @@ fi
 start=$(date +%s)
 # -Werror stays with the Release build (scripts/build.sh): GCC's sanitizer
 # instrumentation produces extra flow-analysis warnings that say nothing about the code.
+# No Python module (-DKDES_BUILD_PYTHON=OFF): an ASan-instrumented extension cannot be
+# loaded into the uninstrumented python3 (the ASan runtime must come first in the process;
+# it would need LD_PRELOAD of libasan into the interpreter); the Release pass tests it.
 # -O1 -g1 (line tables only): the usual ASan setting; full -g adds much to the compile
 # and link time of the PCL-heavy translation units for nothing a stack trace needs.
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DKDES_SANITIZE=ON \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
-  -DKDES_BUILD_TESTS=ON -DKDES_BUILD_BENCH=OFF -DKDES_WERROR=OFF "${LAUNCHER[@]}"
+  -DKDES_BUILD_TESTS=ON -DKDES_BUILD_BENCH=OFF -DKDES_WERROR=OFF -DKDES_BUILD_PYTHON=OFF "${LAUNCHER[@]}"
 cmake --build "$BUILD_DIR" -j"$JOBS"
 built=$(date +%s)
 

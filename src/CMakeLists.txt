@@ -12,16 +12,25 @@ add_library(kdes SHARED)
 add_library(kdes::kdes ALIAS kdes)
 set_target_properties(kdes PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
   EXPORT_NAME kdes)
+# The external libraries of every layer are kdes's: PUBLIC for those the installed
+# headers include (a consumer needs their headers and flags), PRIVATE for the rest
+# (libsvm, liblinear, HDF5, libyaml, OpenBLAS, OpenCV imgproc/imgcodecs: only
+# libkdes.so links them, a consumer needs none of their dev packages).
+set(kdes_public_deps Eigen3::Eigen OpenMP::OpenMP_CXX opencv_core kdes_ext::pcl nlohmann_json::nlohmann_json)
 foreach(layer ${KDES_LAYERS})
   target_sources(kdes PRIVATE $<TARGET_OBJECTS:kdes_${layer}>)
-  # Usage requirements of every layer (external libraries) become kdes's own.
   get_target_property(deps kdes_${layer} INTERFACE_LINK_LIBRARIES)
   foreach(d ${deps})
     if(NOT d MATCHES "^kdes_[a-z]+$")
-      target_link_libraries(kdes PUBLIC ${d})
+      if(d IN_LIST kdes_public_deps)
+        target_link_libraries(kdes PUBLIC ${d})
+      else()
+        target_link_libraries(kdes PRIVATE ${d})
+      endif()
     endif()
   endforeach()
 endforeach()
+target_compile_features(kdes PUBLIC cxx_std_17)
 target_include_directories(kdes PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>

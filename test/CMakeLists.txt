@@ -35,6 +35,7 @@ if(NOT KDES_SANITIZE)
   add_test(NAME install_and_consume
     COMMAND ${CMAKE_COMMAND} -DKDES_BINARY_DIR=${PROJECT_BINARY_DIR}
             -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+            -DKDES_SOURCE_DIR=${PROJECT_SOURCE_DIR}
             -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
             -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
   set_tests_properties(install_and_consume PROPERTIES TIMEOUT 900)
