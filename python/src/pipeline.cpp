@@ -6,10 +6,12 @@
 
 #include "common.h"
 #include "kdes/eval/evaluation.h"
+#include "kdes/eval/training.h"
 #include "kdes/io/model_archive.h"
 #include "kdes/pipeline/extractor.h"
 #include "kdes/pipeline/feature_store.h"
 #include "kdes/pipeline/recognizer.h"
+#include "kdes/version.h"
 
 namespace kdes::python {
 namespace {
@@ -215,24 +217,53 @@ void bindPipeline(py::module_& m) {
 
   m.def(
       "train",
-      [](const py::object& store, const std::string& protocol, const py::object& descriptors, bool combine, int trials,
-         std::uint64_t seed, const std::string& label) -> py::object {
+      [](const py::object& store, const py::object& protocol, const py::object& descriptors, bool combine, int trials,
+         std::uint64_t seed, const std::string& label, const py::object& save_model) -> py::object {
+        namespace fs = std::filesystem;
         std::shared_ptr<pipeline::FeatureStore> s;
+        std::string file;
         if (py::isinstance<PyStore>(store)) {
           s = store.cast<PyStore&>().s;
+          file = store.cast<PyStore&>().path;
         } else {
-          namespace fs = std::filesystem;
           const std::string p = store.cast<std::string>();
-          const std::string file = fs::is_directory(p) ? (fs::path(p) / "features.h5").string() : p;
+          file = fs::is_directory(p) ? (fs::path(p) / "features.h5").string() : p;
           py::gil_scoped_release release;
           s = std::make_shared<pipeline::FeatureStore>(pipeline::FeatureStore::load(file, namesArg(descriptors)));
         }
+        // kdes_train's classifier settings (its defaults: l2 block normalisation, the seed).
+        pipeline::ClassifierParams cp;
+        cp.block_normalization = "l2";
+        cp.seed = seed;
+        cp.linear.rand_seed = static_cast<unsigned>(seed);
+        if (s->config.contains("config")) cp.power = pipeline::configFromJson(s->config.at("config")).power;
+        if (protocol.is_none()) {
+          // A model on every frame (kdes_train --save-model): eval::trainRecognizer, with
+          // the codebooks.h5 beside the store. It moves the features out: a copy of the
+          // store, so the arrays of a FeatureStore object stay valid.
+          eval::TrainOptions to;
+          to.label = eval::parseLabelKind(label.empty() ? "category" : label);
+          to.descriptors = namesArg(descriptors);
+          to.classifier = cp;
+          to.record = {{"features", fs::absolute(file).string()}, {"kdes_version", std::string("kdes ") + KDES_VERSION_STRING}};
+          const std::string books = (fs::path(file).parent_path() / "codebooks.h5").string();
+          const std::string model_path = save_model.is_none() ? std::string() : save_model.cast<std::string>();
+          std::shared_ptr<pipeline::Recognizer> rec;
+          {
+            py::gil_scoped_release release;
+            pipeline::FeatureStore copy = *s;
+            rec = std::make_shared<pipeline::Recognizer>(eval::trainRecognizer(copy, books, to));
+            if (!model_path.empty()) rec->save(model_path);
+          }
+          return py::cast(rec);
+        }
         eval::EvaluationOptions o;
-        o.protocol = protocol;
+        o.protocol = protocol.cast<std::string>();
         o.descriptors = namesArg(descriptors);
         o.combine = combine;
         o.splits.trials = trials;
         o.splits.seed = seed;
+        o.classifier = cp;
         if (!label.empty()) o.label = eval::parseLabelKind(label);
         nlohmann::json j;
         {
@@ -243,8 +274,11 @@ void bindPipeline(py::module_& m) {
       },
       py::arg("store"), py::arg("protocol") = "instance-lso", py::arg("descriptors") = py::none(),
       py::arg("combine") = false, py::arg("trials") = 10, py::arg("seed") = 1, py::arg("label") = "",
-      "Trains and tests under a protocol (eval::evaluate, what kdes_train --protocol does); returns the metrics "
-      "dict (kdes_train --json). store: a FeatureStore or the path of features.h5 (or its folder).");
+      py::arg("save_model") = py::none(),
+      "protocol: trains and tests under it (eval::evaluate, kdes_train --protocol) and returns the metrics dict "
+      "(kdes_train --json). protocol=None: trains a Recognizer on every frame (eval::trainRecognizer, kdes_train "
+      "--save-model; codebooks.h5 beside the store), saved to save_model when given. store: a FeatureStore or the "
+      "path of features.h5 (or its folder).");
 }
 
 }  // namespace kdes::python

@@ -150,6 +150,23 @@ def test_train_equals_kdes_train(trained):
         next(r for r in cli["results"] if r["name"] == "size")["accuracy"]
 
 
+def test_train_a_model_equals_kdes_train_save_model(trained, tmp_path):
+    # kdes.train(protocol=None) is eval::trainRecognizer, as kdes_train --save-model: the
+    # same classes and the same scores on every frame of the store.
+    saved = tmp_path / "model.h5"
+    rec = kdes.train(str(trained), protocol=None, save_model=str(saved))
+    cli = kdes.Recognizer.load(str(trained / "model.h5"))
+    assert rec.classes == cli.classes and rec.descriptors == cli.descriptors and rec.label_kind == "category"
+    store = kdes.FeatureStore.load(str(trained))
+    X = {d: store.features[d] for d in ("depth-gradient", "size")}
+    assert rec.predict_features(X) == cli.predict_features(X)
+    assert kdes.Recognizer.load(str(saved)).predict_features(X) == cli.predict_features(X)
+    # A FeatureStore object stays usable (train copies it).
+    rec2 = kdes.train(store, protocol=None, descriptors=["size"], label="instance")
+    assert rec2.label_kind == "instance" and sorted(rec2.classes) == ["box_1", "mug_2"]
+    assert store.features["size"].shape[0] == len(store)
+
+
 def test_long_calls_release_the_gil():
     f = kdes.load_frame(str(FRAME))
     cloud = np.ascontiguousarray(np.tile(kdes.back_project(f), (3, 3, 1)))

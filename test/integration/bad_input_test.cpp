@@ -208,7 +208,7 @@ TEST_F(BadInputTest, BadFramesAreSkippedNamedAndListedByEveryApp) {
     EXPECT_NE(pr.output.find("box_1_1_" + std::to_string(i) + " "), std::string::npos) << pr.output;
   // ... and on one bad frame file given directly.
   const RunResult pr1 = run("kdes_predict", {"--model", (good_ / "model.h5").string(), bad_.front().file});
-  EXPECT_EQ(pr1.exit_code, 3) << pr1.output;
+  EXPECT_EQ(pr1.exit_code, 2) << pr1.output;  // every input failed: an input error, not a partial failure
   expectNamed(pr1, bad_.front().file, "kdes_predict, single bad frame");
 }
 
