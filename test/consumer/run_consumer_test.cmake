@@ -111,7 +111,7 @@ if(py_packages)
   get_filename_component(site ${py_package} DIRECTORY)
   find_program(PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
   set(ENV{PYTHONPATH} ${site})
-  run(${PYTHON3} -c "import kdes; print('kdes', kdes.__version__, kdes.__file__)")
+  run(${PYTHON3} -c "import kdes\nprint('kdes', kdes.__version__, kdes.__file__)")  # no ';': a list separator
   if(NOT last_output MATCHES "kdes [0-9.]+ ${site}/kdes/__init__.py")
     message(FATAL_ERROR "the installed Python module printed: ${last_output}")
   endif()
