@@ -71,13 +71,14 @@ int main(int argc, char** argv) {
     err(e.what());
     return app::kInputError;
   }
+  // Depth-only data asked for the (colour) default covariance set: the depth-only set, said;
+  // then whatever still needs colour that the data lacks is refused up front.
+  if (const std::string note = pipeline::adaptCovarianceToDataset(config, types, dataset); !note.empty())
+    std::cerr << "kdes_extract: " << note << "\n";
   if (const std::string why = pipeline::missingColorReason(types, config, dataset); !why.empty()) {
     err(root + ": " + why);
     return app::kInputError;
   }
-  // Depth-only data asked for the (colour) default covariance set: the depth-only set, said.
-  if (const std::string note = pipeline::adaptCovarianceToDataset(config, types, dataset); !note.empty())
-    std::cerr << "kdes_extract: " << note << "\n";
   if (threads > 0) omp_set_num_threads(threads);
   const fs::path out_dir(out);
   const std::string codebook_path = (out_dir / "codebooks.h5").string();

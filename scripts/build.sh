@@ -9,5 +9,9 @@ if command -v ccache >/dev/null 2>&1; then
   # Paths relative to the checkout, so another clone of the same commit reuses the cache.
   export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$(pwd)}" CCACHE_NOHASHDIR=true
 fi
-cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=${BUILD_TYPE:-Release} -DKDES_WERROR=${KDES_WERROR:-ON} "${LAUNCHER[@]}" "$@"
+# Debian's interpreter: python3-numpy, python3-pybind11 and python3-pytest are installed for it
+# (a python3 earlier on PATH, e.g. pyenv's, has none of them). -DPython_EXECUTABLE=... overrides.
+PYTHON=()
+if [ -x /usr/bin/python3 ]; then PYTHON=(-DPython_EXECUTABLE=/usr/bin/python3); fi
+cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=${BUILD_TYPE:-Release} -DKDES_WERROR=${KDES_WERROR:-ON} "${LAUNCHER[@]}" "${PYTHON[@]}" "$@"
 cmake --build "$BUILD_DIR" -j"$(nproc)"

@@ -112,15 +112,24 @@ TEST(ArchiveFormat, Version1FilesLoadVerifyAndPredictAsTheyDid) {
     EXPECT_EQ(store.features.at(d).rows(), dim.get<long>()) << d;
 
   const auto rec = kdes::pipeline::Recognizer::load((v1() / "model.h5").string());
+  // The same model re-saved (version 2) predicts exactly as the version-1 file.
+  kdes::test::TempDir tmp("format_v1_model");
+  ModelArchive::load((v1() / "model.h5").string()).save((tmp.path() / "m2.h5").string());
+  EXPECT_EQ(rootVersion(tmp.path() / "m2.h5"), 2);
+  const auto rec2 = kdes::pipeline::Recognizer::load((tmp.path() / "m2.h5").string());
   for (const auto& p : expected.at("predictions")) {
     const auto frame = kdes::io::loadFrame(kdes::io::FramePaths::forCrop(
         (kdes::test::sourceDir() / p.at("dir").get<std::string>()).string(), p.at("stem").get<std::string>()));
     const auto got = rec.predict(frame);
+    EXPECT_EQ(rec2.predict(frame).scores, got.scores) << p.at("stem");
     EXPECT_EQ(got.label, p.at("label").get<std::string>()) << p.at("stem");
     const auto& want = p.at("scores");
     ASSERT_EQ(got.scores.size(), want.size());
+    // Against the version-1 build's own scores: 0.02, because EMK pools in double since
+    // then (word kernels and G x cell means; with G's entries near 1000 the scores of these
+    // 16-word codebooks moved by up to 0.009). The labels are the same.
     for (std::size_t c = 0; c < got.classes.size(); ++c)
-      EXPECT_NEAR(got.scores[c], want.at(got.classes[c]).get<double>(), 1e-9) << p.at("stem") << " " << got.classes[c];
+      EXPECT_NEAR(got.scores[c], want.at(got.classes[c]).get<double>(), 0.02) << p.at("stem") << " " << got.classes[c];
   }
 }
 
