@@ -19,6 +19,21 @@
 namespace fs = std::filesystem;
 using namespace kdes;
 
+namespace {
+// The summary table on stdout, then the metrics JSON and the report when asked for.
+void writeResults(const eval::EvaluationReport& rep, const std::string& json_file, const std::string& report_dir) {
+  std::cout << eval::summaryTable(rep);
+  if (!json_file.empty()) {
+    io::writeFileAtomically(json_file, eval::toJson(rep).dump(2) + "\n");
+    std::cout << "metrics: " << json_file << "\n";
+  }
+  if (!report_dir.empty()) {
+    const auto files = eval::writeReport(rep, report_dir);
+    std::cout << "report: " << files.front() << " (" << files.size() - 1 << " plots)\n";
+  }
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"Train and evaluate recognisers on a feature store made by kdes_extract"};
   app::setupApp(app);
@@ -90,15 +105,7 @@ int main(int argc, char** argv) {
     }
     try {
       const eval::EvaluationReport rep = eval::mergeTrialFiles(merge_trials);
-      std::cout << eval::summaryTable(rep);
-      if (!json_file.empty()) {
-        io::writeFileAtomically(json_file, eval::toJson(rep).dump(2) + "\n");
-        std::cout << "metrics: " << json_file << "\n";
-      }
-      if (!report_dir.empty()) {
-        const auto files = eval::writeReport(rep, report_dir);
-        std::cout << "report: " << files.front() << " (" << files.size() - 1 << " plots)\n";
-      }
+      writeResults(rep, json_file, report_dir);
     } catch (const std::exception& e) {
       err(e.what());
       return app::kInputError;
@@ -211,15 +218,7 @@ int main(int argc, char** argv) {
       // Without a model to train afterwards the store's features may be consumed: the
       // combination then trains on one design matrix built in their place (half the memory).
       const eval::EvaluationReport rep = model_file.empty() ? eval::evaluate(std::move(store), eo) : eval::evaluate(store, eo);
-      std::cout << eval::summaryTable(rep);
-      if (!json_file.empty()) {
-        io::writeFileAtomically(json_file, eval::toJson(rep).dump(2) + "\n");
-        std::cout << "metrics: " << json_file << "\n";
-      }
-      if (!report_dir.empty()) {
-        const auto files = eval::writeReport(rep, report_dir);
-        std::cout << "report: " << files.front() << " (" << files.size() - 1 << " plots)\n";
-      }
+      writeResults(rep, json_file, report_dir);
     } catch (const std::invalid_argument& e) {
       err(e.what());
       return app::kInputError;
