@@ -29,6 +29,33 @@ void checkWeight(const std::string& what, double w) {
     throw std::invalid_argument("block weight " + what + " must be a finite number > 0, got " + number(w));
 }
 
+// Validation folds over n frames: one per distinct value of `groups` (when it labels every
+// frame and has two values at least), else a split into `k` folds by a permutation drawn
+// from `seed`; each fold's frames sorted. `how` says which ("3 folds by group<suffix>").
+std::vector<std::vector<int>> validationFolds(const std::vector<int>& groups, int n, std::uint64_t seed, int k,
+                                              const std::string& suffix, std::string& how) {
+  std::vector<std::vector<int>> val;
+  const std::set<int> distinct(groups.begin(), groups.end());
+  if (groups.size() == static_cast<std::size_t>(n) && distinct.size() >= 2) {
+    for (int g : distinct) {
+      val.emplace_back();
+      for (int i = 0; i < n; ++i)
+        if (groups[i] == g) val.back().push_back(i);
+    }
+    how = std::to_string(distinct.size()) + " folds by group" + suffix;
+    return val;
+  }
+  std::vector<int> perm(n);
+  for (int i = 0; i < n; ++i) perm[i] = i;
+  core::SeededRng rng(seed);
+  for (int i = n - 1; i > 0; --i) std::swap(perm[i], perm[static_cast<int>(rng.below(static_cast<std::uint64_t>(i) + 1))]);
+  val.assign(static_cast<std::size_t>(k), {});
+  for (int i = 0; i < n; ++i) val[static_cast<std::size_t>(i % k)].push_back(perm[i]);
+  for (auto& v : val) std::sort(v.begin(), v.end());
+  how = "a seeded " + std::to_string(k) + "-fold split";
+  return val;
+}
+
 FeatureSet pick(const FeatureSet& X, const std::vector<std::string>& names, const std::vector<int>& idx) {
   FeatureSet out;
   for (const auto& n : names) {
@@ -229,26 +256,8 @@ void ObjectClassifier::fitLateFusion(const FeatureSet& X, const std::vector<std:
   std::vector<Eigen::Index> y(n);
   for (int i = 0; i < n; ++i) y[i] = classIndex(labels[i]);
   // Folds: one per group value, or a seeded 3-fold split.
-  std::vector<std::vector<int>> val;
   std::string how;
-  const std::set<int> distinct(groups.begin(), groups.end());
-  if (groups.size() == labels.size() && distinct.size() >= 2) {
-    for (int g : distinct) {
-      val.emplace_back();
-      for (int i = 0; i < n; ++i)
-        if (groups[i] == g) val.back().push_back(i);
-    }
-    how = std::to_string(distinct.size()) + " folds by group";
-  } else {
-    std::vector<int> perm(n);
-    for (int i = 0; i < n; ++i) perm[i] = i;
-    core::SeededRng rng(core::deriveSeed(params_.seed, 0x1a7e));
-    for (int i = n - 1; i > 0; --i) std::swap(perm[i], perm[static_cast<int>(rng.below(static_cast<std::uint64_t>(i) + 1))]);
-    val.assign(3, {});
-    for (int i = 0; i < n; ++i) val[i % 3].push_back(perm[i]);
-    for (auto& v : val) std::sort(v.begin(), v.end());
-    how = "a seeded 3-fold split";
-  }
+  const std::vector<std::vector<int>> val = validationFolds(groups, n, core::deriveSeed(params_.seed, 0x1a7e), 3, "", how);
   ClassifierParams single = params_;
   single.auto_block_weights = false;
   single.block_weights.clear();
@@ -346,26 +355,9 @@ std::map<std::string, double> ObjectClassifier::chooseWeights(const FeatureSet& 
                                                               const std::vector<int>& groups) {
   const int n = static_cast<int>(labels.size());
   // Folds: one per group value (validation = that group), or a seeded 2-fold split.
-  std::vector<std::vector<int>> val;
   std::string how;
-  std::set<int> distinct(groups.begin(), groups.end());
-  if (groups.size() == labels.size() && distinct.size() >= 2) {
-    for (int g : distinct) {
-      val.emplace_back();
-      for (int i = 0; i < n; ++i)
-        if (groups[i] == g) val.back().push_back(i);
-    }
-    how = std::to_string(distinct.size()) + " folds by group (video)";
-  } else {
-    std::vector<int> perm(n);
-    for (int i = 0; i < n; ++i) perm[i] = i;
-    core::SeededRng rng(core::deriveSeed(params_.seed, 0x77e1));
-    for (int i = n - 1; i > 0; --i) std::swap(perm[i], perm[static_cast<int>(rng.below(static_cast<std::uint64_t>(i) + 1))]);
-    val.assign(2, {});
-    for (int i = 0; i < n; ++i) val[i % 2].push_back(perm[i]);
-    for (auto& v : val) std::sort(v.begin(), v.end());
-    how = "a seeded 2-fold split";
-  }
+  const std::vector<std::vector<int>> val =
+      validationFolds(groups, n, core::deriveSeed(params_.seed, 0x77e1), 2, " (video)", how);
   struct Fold {
     FeatureSet Xtr, Xva;
     std::vector<std::string> ytr, yva;
