@@ -1,2 +1,2 @@
 kdes_add_bench(bench_covariance SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/covariance_bench.cpp
-  LAYERS io geometry covariance)
+  LAYERS frames geometry covariance)

@@ -1,1 +1,1 @@
-kdes_add_bench(bench_learning SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/learning_bench.cpp LAYERS core io learning)
+kdes_add_bench(bench_learning SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/learning_bench.cpp LAYERS core learning)

@@ -48,16 +48,16 @@ endfunction()
 add_test(NAME kdes_fuzz_dirs COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_BINARY_DIR}/fuzz/artifacts)
 set_tests_properties(kdes_fuzz_dirs PROPERTIES FIXTURES_SETUP kdes_fuzz_dirs LABELS fuzz)
 
-kdes_add_fuzzer(fuzz_png SOURCES ${_fuzz_dir}/fuzz_png.cpp LAYERS io)
-kdes_add_fuzzer(fuzz_location SOURCES ${_fuzz_dir}/fuzz_location.cpp LAYERS io)
-kdes_add_fuzzer(fuzz_frame_name SOURCES ${_fuzz_dir}/fuzz_frame_name.cpp LAYERS io)
+kdes_add_fuzzer(fuzz_png SOURCES ${_fuzz_dir}/fuzz_png.cpp LAYERS frames)
+kdes_add_fuzzer(fuzz_location SOURCES ${_fuzz_dir}/fuzz_location.cpp LAYERS frames)
+kdes_add_fuzzer(fuzz_frame_name SOURCES ${_fuzz_dir}/fuzz_frame_name.cpp LAYERS frames)
 kdes_add_fuzzer(fuzz_model_archive SOURCES ${_fuzz_dir}/fuzz_model_archive.cpp LAYERS io)
 # The config and feature-store parsers live in the pipeline layer, which links every
 # other layer; they are compiled into their harnesses from their own sources instead
-# (they need only io and header-only parameter structs).
+# (they need only frames, io and header-only parameter structs).
 kdes_add_fuzzer(fuzz_config SOURCES ${_fuzz_dir}/fuzz_config.cpp ${PROJECT_SOURCE_DIR}/src/pipeline/config.cpp
   ${PROJECT_SOURCE_DIR}/src/pipeline/descriptor_set.cpp LAYERS io LIBS kdes_ext::pcl Eigen3::Eigen)
 kdes_add_fuzzer(fuzz_yaml_config SOURCES ${_fuzz_dir}/fuzz_yaml_config.cpp ${PROJECT_SOURCE_DIR}/src/pipeline/config.cpp
   ${PROJECT_SOURCE_DIR}/src/pipeline/descriptor_set.cpp LAYERS io LIBS kdes_ext::pcl Eigen3::Eigen)
 kdes_add_fuzzer(fuzz_feature_store SOURCES ${_fuzz_dir}/fuzz_feature_store.cpp
-  ${PROJECT_SOURCE_DIR}/src/pipeline/feature_store.cpp LAYERS io LIBS Eigen3::Eigen)
+  ${PROJECT_SOURCE_DIR}/src/pipeline/feature_store.cpp LAYERS frames io LIBS Eigen3::Eigen)

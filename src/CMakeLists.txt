@@ -2,7 +2,7 @@
 # kdes_add_layer(); a folder without sources yet is skipped.
 configure_file(${PROJECT_SOURCE_DIR}/cmake/version.h.in ${PROJECT_BINARY_DIR}/include/kdes/version.h @ONLY)
 
-foreach(layer core io geometry image features pooling learning synth pipeline eval)
+foreach(layer core frames io geometry image features pooling learning pipeline eval synth)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
     add_subdirectory(${layer})
   endif()
@@ -35,3 +35,12 @@ target_include_directories(kdes PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+
+# The synthetic turntable renderer is test data, not recognition: its own library
+# (libkdes_synth.so, kdes::synth) on top of libkdes, used by the tests, the demo's
+# kdes_synth and anyone who wants synthetic frames; libkdes does not contain it.
+add_library(kdes_synth_lib SHARED $<TARGET_OBJECTS:kdes_synth>)
+add_library(kdes::synth ALIAS kdes_synth_lib)
+set_target_properties(kdes_synth_lib PROPERTIES OUTPUT_NAME kdes_synth VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR} EXPORT_NAME synth)
+target_link_libraries(kdes_synth_lib PUBLIC kdes PRIVATE opencv_imgproc opencv_imgcodecs)

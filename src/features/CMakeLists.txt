@@ -7,4 +7,4 @@ if(cov_sources)
 endif()
 kdes_add_layer(features SOURCES ${all_sources} DEPENDS kdes_core kdes_geometry kdes_ext::pcl Eigen3::Eigen)
 kdes_add_layer(covariance SOURCES ${cov_sources}
-  DEPENDS kdes_geometry kdes_io kdes_ext::pcl Eigen3::Eigen opencv_core opencv_imgproc)
+  DEPENDS kdes_geometry kdes_frames kdes_ext::pcl Eigen3::Eigen opencv_core opencv_imgproc)

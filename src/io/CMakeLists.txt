@@ -2,4 +2,4 @@
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 kdes_add_layer(io
   SOURCES ${sources}
-  DEPENDS opencv_core opencv_imgproc opencv_imgcodecs kdes_ext::hdf5 kdes_ext::yaml kdes_ext::xxhash nlohmann_json::nlohmann_json)
+  DEPENDS kdes_ext::hdf5 kdes_ext::yaml kdes_ext::xxhash nlohmann_json::nlohmann_json)

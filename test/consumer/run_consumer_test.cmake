@@ -2,7 +2,8 @@
 #  - the installed tools run without LD_LIBRARY_PATH (install RPATH $ORIGIN/../lib);
 #  - the exported kdes::kdes names only the public headers' dependencies and carries
 #    cxx_std_17 (test/consumer is a C++14 project that needs C++17 from it);
-#  - find_package(kdes) builds test/consumer and the README's C++ blocks (one program);
+#  - find_package(kdes) builds test/consumer (kdes::kdes, kdes::synth) and the README's C++
+#    blocks (one program);
 #  - pkg-config --cflags --libs kdes builds main.cpp as well;
 #  - the Python module (when built) imports from the prefix.
 file(REMOVE_RECURSE ${WORK_DIR})
@@ -19,16 +20,17 @@ function(run)
 endfunction()
 
 run(${CMAKE_COMMAND} --install ${KDES_BINARY_DIR} --prefix ${prefix})
-foreach(f include/kdes/io/rgbd_frame.h include/kdes/version.h lib/cmake/kdes/kdesConfig.cmake
+foreach(f include/kdes/frames/rgbd_frame.h include/kdes/version.h lib/cmake/kdes/kdesConfig.cmake
           lib/cmake/kdes/kdesConfigVersion.cmake lib/cmake/kdes/kdesPublicDependencies.cmake
-          lib/pkgconfig/kdes.pc bin/kdes_info bin/kdes_extract)
+          include/kdes/synth/render.h lib/pkgconfig/kdes.pc bin/kdes_info bin/kdes_extract bin/kdes_synth)
   if(NOT EXISTS ${prefix}/${f})
     message(FATAL_ERROR "not installed: ${f}")
   endif()
 endforeach()
 file(GLOB libs ${prefix}/lib/libkdes.so*)
-if(NOT libs)
-  message(FATAL_ERROR "libkdes.so not installed under ${prefix}/lib")
+file(GLOB synth_libs ${prefix}/lib/libkdes_synth.so*)
+if(NOT libs OR NOT synth_libs)
+  message(FATAL_ERROR "libkdes.so or libkdes_synth.so not installed under ${prefix}/lib")
 endif()
 
 # The tools run from the prefix, no LD_LIBRARY_PATH.
@@ -85,6 +87,10 @@ run(${WORK_DIR}/build/consumer)
 message(STATUS "consumer printed: ${last_output}")
 if(NOT last_output MATCHES "category=coffee_mug video=2 points=4 z=1")
   message(FATAL_ERROR "unexpected consumer output: ${last_output}")
+endif()
+run(${WORK_DIR}/build/synth_consumer)
+if(NOT last_output MATCHES "synth category=sphere object_pixels=[1-9][0-9]+ depth_type16u=1")
+  message(FATAL_ERROR "unexpected synth_consumer output: ${last_output}")
 endif()
 
 # pkg-config, no CMake.

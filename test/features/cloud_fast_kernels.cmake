@@ -1,1 +1,1 @@
-kdes_add_test(test_cloud_fast_kernels SOURCES ${KDES_TEST_DIR}/cloud_fast_kernels_test.cpp LAYERS core io geometry features)
+kdes_add_test(test_cloud_fast_kernels SOURCES ${KDES_TEST_DIR}/cloud_fast_kernels_test.cpp LAYERS core geometry features)

@@ -1,1 +1,1 @@
-kdes_add_test(test_cloud_kdes SOURCES ${KDES_TEST_DIR}/cloud_kdes_test.cpp LAYERS core io geometry features)
+kdes_add_test(test_cloud_kdes SOURCES ${KDES_TEST_DIR}/cloud_kdes_test.cpp LAYERS core geometry features)

@@ -1,2 +1,2 @@
 kdes_add_test(test_real_sample SOURCES ${KDES_TEST_DIR}/real_sample_test.cpp
-  LAYERS core io geometry image features covariance pooling learning pipeline eval)
+  LAYERS core frames geometry image features covariance pooling learning pipeline eval)

@@ -1,1 +1,1 @@
-kdes_add_test(test_dual_cd_svm SOURCES ${KDES_TEST_DIR}/dual_cd_svm_test.cpp LAYERS core io learning)
+kdes_add_test(test_dual_cd_svm SOURCES ${KDES_TEST_DIR}/dual_cd_svm_test.cpp LAYERS core learning)

@@ -1,2 +1,2 @@
 kdes_add_test(test_classifier_memory SOURCES ${KDES_TEST_DIR}/classifier_memory_test.cpp
-  LAYERS core io geometry image features covariance pooling learning pipeline eval)
+  LAYERS core geometry image features covariance pooling learning pipeline eval)

@@ -1,2 +1,2 @@
 kdes_add_test(test_config SOURCES ${KDES_TEST_DIR}/config_test.cpp
-  LAYERS core io geometry image features covariance pooling learning pipeline eval)
+  LAYERS core geometry image features covariance pooling learning pipeline eval)

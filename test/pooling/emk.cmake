@@ -1,1 +1,1 @@
-kdes_add_test(test_emk SOURCES ${KDES_TEST_DIR}/emk_test.cpp LAYERS core io pooling)
+kdes_add_test(test_emk SOURCES ${KDES_TEST_DIR}/emk_test.cpp LAYERS core pooling)

@@ -1,1 +1,1 @@
-kdes_add_test(test_kmeans SOURCES ${KDES_TEST_DIR}/kmeans_test.cpp LAYERS core io pooling)
+kdes_add_test(test_kmeans SOURCES ${KDES_TEST_DIR}/kmeans_test.cpp LAYERS core pooling)
