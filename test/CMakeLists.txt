@@ -40,3 +40,12 @@ if(NOT KDES_SANITIZE)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
   set_tests_properties(install_and_consume PROPERTIES TIMEOUT 900)
 endif()
+
+# Every #include obeys the layer order (docs/architecture.md, the DEPENDS of src/*/CMakeLists.txt);
+# the second test runs the check on a tree with one violation and must fail.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME include_layers COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})
+add_test(NAME include_layers_detects_violation COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/check_layers.py
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/layers_violation)
+set_tests_properties(include_layers_detects_violation PROPERTIES
+  PASS_REGULAR_EXPRESSION "layer low includes \"kdes/high/y.h\" of layer high")

@@ -1,0 +1,2 @@
+#pragma once
+#include "kdes/low/x.h"

@@ -1,0 +1,2 @@
+#pragma once
+#include "kdes/high/y.h"

@@ -1,0 +1,2 @@
+foreach(layer low high)
+endforeach()
