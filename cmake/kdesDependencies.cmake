@@ -7,23 +7,27 @@ include(${CMAKE_CURRENT_LIST_DIR}/kdesPublicDependencies.cmake)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
 
-# libsvm, liblinear and a BLAS ship without CMake configs on Debian.
-if(NOT TARGET kdes_ext::svm)
-  find_path(KDES_LIBSVM_INCLUDE_DIR libsvm/svm.h REQUIRED)
-  find_library(KDES_LIBSVM_LIBRARY NAMES svm REQUIRED)
-  add_library(kdes_ext::svm UNKNOWN IMPORTED)
-  set_target_properties(kdes_ext::svm PROPERTIES IMPORTED_LOCATION "${KDES_LIBSVM_LIBRARY}"
-    INTERFACE_INCLUDE_DIRECTORIES "${KDES_LIBSVM_INCLUDE_DIR}")
-endif()
-if(NOT TARGET kdes_ext::linear)
-  find_path(KDES_LIBLINEAR_INCLUDE_DIR linear.h REQUIRED)
-  find_library(KDES_LIBLINEAR_LIBRARY NAMES linear REQUIRED)
-  find_library(KDES_BLAS_LIBRARY NAMES openblas blas REQUIRED)
-  add_library(kdes_ext::linear UNKNOWN IMPORTED)
-  set_target_properties(kdes_ext::linear PROPERTIES IMPORTED_LOCATION "${KDES_LIBLINEAR_LIBRARY}"
-    INTERFACE_INCLUDE_DIRECTORIES "${KDES_LIBLINEAR_INCLUDE_DIR}"
-    INTERFACE_LINK_LIBRARIES "${KDES_BLAS_LIBRARY}")
-endif()
+# kdes_import_c_library(<target> <VAR> HEADER <file> NAMES <names...> [LINK <libs...>])
+# An imported target for a C library that ships without a CMake config on Debian: finds
+# <file> (cache KDES_<VAR>_INCLUDE_DIR) and the library (KDES_<VAR>_LIBRARY).
+function(kdes_import_c_library target var)
+  cmake_parse_arguments(A "" "HEADER" "NAMES;LINK" ${ARGN})
+  if(TARGET ${target})
+    return()
+  endif()
+  find_path(KDES_${var}_INCLUDE_DIR ${A_HEADER} REQUIRED)
+  find_library(KDES_${var}_LIBRARY NAMES ${A_NAMES} REQUIRED)
+  add_library(${target} UNKNOWN IMPORTED)
+  set_target_properties(${target} PROPERTIES IMPORTED_LOCATION "${KDES_${var}_LIBRARY}"
+    INTERFACE_INCLUDE_DIRECTORIES "${KDES_${var}_INCLUDE_DIR}" INTERFACE_LINK_LIBRARIES "${A_LINK}")
+endfunction()
+
+find_library(KDES_BLAS_LIBRARY NAMES openblas blas REQUIRED)
+kdes_import_c_library(kdes_ext::svm LIBSVM HEADER libsvm/svm.h NAMES svm)
+kdes_import_c_library(kdes_ext::linear LIBLINEAR HEADER linear.h NAMES linear LINK ${KDES_BLAS_LIBRARY})
+kdes_import_c_library(kdes_ext::yaml YAML HEADER yaml.h NAMES yaml)  # YAML config files
+# xxHash (XXH3: the checksum of model and store files, format version 2).
+kdes_import_c_library(kdes_ext::xxhash XXHASH HEADER xxhash.h NAMES xxhash)
 if(NOT TARGET kdes_ext::hdf5)
   add_library(kdes_ext::hdf5 INTERFACE IMPORTED)
   set_target_properties(kdes_ext::hdf5 PROPERTIES
@@ -31,22 +35,6 @@ if(NOT TARGET kdes_ext::hdf5)
     INTERFACE_INCLUDE_DIRECTORIES "${HDF5_INCLUDE_DIRS}"
     INTERFACE_LINK_LIBRARIES "${HDF5_LIBRARIES}"
     INTERFACE_COMPILE_OPTIONS "${HDF5_DEFINITIONS}")
-endif()
-# libyaml (YAML config files; a C library without a CMake config).
-if(NOT TARGET kdes_ext::yaml)
-  find_path(KDES_YAML_INCLUDE_DIR yaml.h REQUIRED)
-  find_library(KDES_YAML_LIBRARY NAMES yaml REQUIRED)
-  add_library(kdes_ext::yaml UNKNOWN IMPORTED)
-  set_target_properties(kdes_ext::yaml PROPERTIES IMPORTED_LOCATION "${KDES_YAML_LIBRARY}"
-    INTERFACE_INCLUDE_DIRECTORIES "${KDES_YAML_INCLUDE_DIR}")
-endif()
-# xxHash (XXH3: the checksum of model and store files, format version 2).
-if(NOT TARGET kdes_ext::xxhash)
-  find_path(KDES_XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
-  find_library(KDES_XXHASH_LIBRARY NAMES xxhash REQUIRED)
-  add_library(kdes_ext::xxhash UNKNOWN IMPORTED)
-  set_target_properties(kdes_ext::xxhash PROPERTIES IMPORTED_LOCATION "${KDES_XXHASH_LIBRARY}"
-    INTERFACE_INCLUDE_DIRECTORIES "${KDES_XXHASH_INCLUDE_DIR}")
 endif()
 # OpenBLAS (runtime-dispatching kernels, safe for the non-AVX PCL build) with its cblas.h.
 if(NOT TARGET kdes_ext::blas)

@@ -3,12 +3,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=${BUILD_DIR:-build}
-LAUNCHER=()
-if command -v ccache >/dev/null 2>&1; then
-  LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-  # Paths relative to the checkout, so another clone of the same commit reuses the cache.
-  export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$(pwd)}" CCACHE_NOHASHDIR=true
-fi
+. scripts/ccache_env.sh
 # Debian's interpreter: python3-numpy, python3-pybind11 and python3-pytest are installed for it
 # (a python3 earlier on PATH, e.g. pyenv's, has none of them). -DPython_EXECUTABLE=... overrides.
 PYTHON=()

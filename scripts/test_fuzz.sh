@@ -13,12 +13,7 @@ BUILD_DIR=${FUZZ_BUILD_DIR:-build-fuzz}
 SECONDS_EACH=${FUZZ_SECONDS:-30}
 JOBS=${FUZZ_JOBS:-$(nproc)}
 bash scripts/setup.sh clang libclang-rt-14-dev
-LAUNCHER=()
-if command -v ccache >/dev/null 2>&1; then
-  LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-  # Paths relative to the checkout, so another clone of the same commit reuses the cache.
-  export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$(pwd)}" CCACHE_NOHASHDIR=true
-fi
+. scripts/ccache_env.sh
 
 start=$(date +%s)
 cmake -S . -B "$BUILD_DIR" -DKDES_BUILD_FUZZ=ON -DKDES_SANITIZE=ON \

@@ -10,12 +10,7 @@ ROOT=$(pwd)
 BUILD_DIR=${SAN_BUILD_DIR:-build-asan}
 JOBS=${SAN_JOBS:-$(nproc)}
 SUPP="$ROOT/test/sanitizers/lsan.supp"
-LAUNCHER=()
-if command -v ccache >/dev/null 2>&1; then
-  LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-  # Paths relative to the checkout, so another clone of the same commit reuses the cache.
-  export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$(pwd)}" CCACHE_NOHASHDIR=true
-fi
+. scripts/ccache_env.sh
 
 start=$(date +%s)
 # -Werror stays with the Release build (scripts/build.sh): GCC's sanitizer
