@@ -1,22 +1,17 @@
-// ModelArchive: HDF5 model files with checksums and atomic saves (see model_archive.h
-// and docs/model_file.md for the layout).
+// ModelArchive: HDF5 model files with checksums (see model_archive.h and
+// docs/model_file.md for the layout): the in-memory archive, the checksums of every format
+// version, and loading. Saving is io::ModelArchiveWriter's (model_archive_writer.cpp).
 #include "kdes/io/model_archive.h"
 
 #include <H5Cpp.h>
-#include <fcntl.h>
 #include <xxhash.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
-#include <cerrno>
 #include <cstring>
-#include <filesystem>
 #include <mutex>
 #include <sstream>
 
-#include "kdes/io/atomic_file.h"
-#include "kdes/version.h"
+#include "kdes/io/model_archive_writer.h"
 #include "model_archive_hdf5.h"
 
 static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__,
@@ -25,7 +20,6 @@ static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__,
 namespace kdes::io {
 namespace {
 
-namespace fs = std::filesystem;
 using Kind = ModelFileError::Kind;
 
 bool validComponent(const std::string& c) {
@@ -37,11 +31,10 @@ bool validComponent(const std::string& c) {
   }
   return true;
 }
-std::uint32_t rotl32(std::uint32_t x, int k) { return (x << k) | (x >> (32 - k)); }
 }  // namespace
 
 // ------------------------------------------------------------------------------------
-// Shared with ModelArchiveWriter (model_archive_hdf5.h)
+// Shared with ModelArchiveWriter and ArchiveReader (model_archive_hdf5.h)
 
 namespace detail {
 
@@ -97,95 +90,6 @@ std::vector<std::string> splitName(const std::string& name) {
   }
   parts.push_back(cur);
   return parts;
-}
-
-
-// ---- HDF5 helpers ----
-// Strings are fixed-length (never HDF5 variable-length types): variable-length data lives
-// in HDF5's global heap, which has no checksum, and a corrupted heap crashes the library.
-H5::StrType fixedStringType(std::size_t n) {
-  H5::StrType t(H5::PredType::C_S1, std::max<std::size_t>(n, 1));
-  t.setStrpad(H5T_STR_NULLPAD);
-  t.setCset(H5T_CSET_UTF8);
-  return t;
-}
-void writeStringAttr(H5::H5Object& obj, const char* name, const std::string& value) {
-  H5::StrType t = fixedStringType(value.size());
-  H5::Attribute a = obj.createAttribute(name, t, H5::DataSpace(H5S_SCALAR));
-  std::vector<char> buf(t.getSize(), '\0');
-  std::copy(value.begin(), value.end(), buf.begin());
-  a.write(t, buf.data());
-}
-ArchivePropertyLists::ArchivePropertyLists() {
-  // Object headers v2 (HDF5 >= 1.8 readers) carry metadata checksums.
-  fapl.setLibverBounds(H5F_LIBVER_V18, H5F_LIBVER_LATEST);
-  fapl.setFcloseDegree(H5F_CLOSE_STRONG);
-  // No object modification times: the same archive gives the same bytes.
-  H5Pset_obj_track_times(fcpl.getId(), false);
-  H5Pset_obj_track_times(dcpl.getId(), false);
-  H5Pset_obj_track_times(gcpl.getId(), false);
-}
-
-void writeRootAttributes(H5::Group& root, std::uint64_t entry_count, std::uint64_t root_checksum) {
-  writeStringAttr(root, "format", ModelArchive::kFormatName);
-  writeScalarAttr(root, "format_version", H5::PredType::STD_I32LE, H5::PredType::NATIVE_INT32,
-                  static_cast<std::int32_t>(ModelArchive::kFormatVersion));
-  writeStringAttr(root, "writer", std::string("kdes ") + KDES_VERSION_STRING);
-  writeScalarAttr(root, "entry_count", H5::PredType::STD_U64LE, H5::PredType::NATIVE_UINT64,
-                  entry_count);
-  writeScalarAttr(root, "checksum", H5::PredType::STD_U64LE, H5::PredType::NATIVE_UINT64,
-                  root_checksum);
-}
-
-H5::Group parentGroup(H5::Group& root, const std::string& name,
-                      std::map<std::string, H5::Group>& groups, const H5::PropList& gcpl) {
-  const auto parts = splitName(name);
-  H5::Group parent = root;
-  std::string prefix;
-  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
-    prefix += (i ? "/" : "") + parts[i];
-    auto it = groups.find(prefix);
-    if (it == groups.end()) {
-      const hid_t gid =
-          H5Gcreate2(parent.getId(), parts[i].c_str(), H5P_DEFAULT, gcpl.getId(), H5P_DEFAULT);
-      if (gid < 0) throw H5::GroupIException("ModelArchive", "cannot create group '" + prefix + "'");
-      it = groups.emplace(prefix, H5::Group(gid)).first;
-      // H5::Group(hid_t) takes its own reference; drop the one H5Gcreate2 returned.
-      if (H5Iget_ref(gid) > 1) H5Idec_ref(gid);
-    }
-    parent = it->second;
-  }
-  return parent;
-}
-
-void writeEntry(H5::Group& parent, const std::string& leaf, const std::string& name,
-                const ModelArchive::Entry& e, const H5::DSetCreatPropList& dcpl) {
-  using EK = ModelArchive::EntryKind;
-  H5::DataSet ds;
-  if (e.kind == EK::String || e.kind == EK::Json) {
-    H5::StrType t = fixedStringType(e.text.size());
-    ds = parent.createDataSet(leaf, t, H5::DataSpace(H5S_SCALAR), dcpl);
-    std::vector<char> buf(t.getSize(), '\0');
-    std::copy(e.text.begin(), e.text.end(), buf.begin());
-    ds.write(buf.data(), t);
-  } else {
-    std::vector<hsize_t> dims(e.shape.begin(), e.shape.end());
-    H5::DataSpace space(static_cast<int>(dims.size()), dims.data());
-    const bool any = elementCount(e.shape) > 0;
-    if (e.kind == EK::MatrixF32) {
-      ds = parent.createDataSet(leaf, H5::PredType::IEEE_F32LE, space, dcpl);
-      if (any) ds.write(e.f32.data(), H5::PredType::NATIVE_FLOAT);
-    } else if (e.kind == EK::MatrixF64) {
-      ds = parent.createDataSet(leaf, H5::PredType::IEEE_F64LE, space, dcpl);
-      if (any) ds.write(e.f64.data(), H5::PredType::NATIVE_DOUBLE);
-    } else {
-      ds = parent.createDataSet(leaf, H5::PredType::STD_I32LE, space, dcpl);
-      if (any) ds.write(e.i32.data(), H5::PredType::NATIVE_INT32);
-    }
-  }
-  writeStringAttr(ds, "kind", ModelArchive::kindName(e.kind));
-  writeScalarAttr(ds, ModelArchive::checksumAttribute(ModelArchive::kFormatVersion), H5::PredType::STD_U64LE,
-                  H5::PredType::NATIVE_UINT64, ModelArchive::entryChecksum(name, e));
 }
 
 
@@ -266,72 +170,9 @@ void checkShape(const std::string& source, const std::string& name,
   throw ModelFileError(ModelFileError::Kind::WrongShape, source, os.str());
 }
 
-// ---- In-memory file images ----
-// Bob Jenkins' lookup3 hash (hashlittle, public domain), byte-wise: HDF5's metadata
-// checksum (H5_checksum_metadata = lookup3 with initial value 0).
-std::uint32_t lookup3(const unsigned char* k, std::size_t length) {
-  std::uint32_t a, b, c;
-  a = b = c = 0xdeadbeefu + static_cast<std::uint32_t>(length);
-  auto word = [](const unsigned char* p) {
-    return std::uint32_t(p[0]) | (std::uint32_t(p[1]) << 8) | (std::uint32_t(p[2]) << 16) |
-           (std::uint32_t(p[3]) << 24);
-  };
-  while (length > 12) {
-    a += word(k);
-    b += word(k + 4);
-    c += word(k + 8);
-    a -= c; a ^= rotl32(c, 4);  c += b;
-    b -= a; b ^= rotl32(a, 6);  a += c;
-    c -= b; c ^= rotl32(b, 8);  b += a;
-    a -= c; a ^= rotl32(c, 16); c += b;
-    b -= a; b ^= rotl32(a, 19); a += c;
-    c -= b; c ^= rotl32(b, 4);  b += a;
-    length -= 12;
-    k += 12;
-  }
-  if (length == 0) return c;
-  unsigned char tail[12] = {};  // the remaining bytes, zero-padded (same sums as the switch)
-  std::memcpy(tail, k, length);
-  a += word(tail);
-  b += word(tail + 4);
-  c += word(tail + 8);
-  c ^= b; c -= rotl32(b, 14);
-  a ^= c; a -= rotl32(c, 11);
-  b ^= a; b -= rotl32(a, 25);
-  c ^= b; c -= rotl32(b, 16);
-  a ^= c; a -= rotl32(c, 4);
-  b ^= a; b -= rotl32(a, 14);
-  c ^= b; c -= rotl32(b, 24);
-  return c;
-}
-
 }  // namespace detail
 
 using namespace detail;
-
-namespace {
-
-// The superblock of a closed file, from the image of an open one. An open file's
-// superblock (versions 2 and 3) has the status flag "open for writing" set; HDF5 clears
-// it when it closes the file. H5Fget_file_image (libhdf5 1.10.8) clears it in the copy it
-// returns but leaves the checksum computed with the flag set, so the image fails
-// "incorrect metadata checksum" when opened (the failure of the first in-memory attempt).
-// Versions 2 and 3 end with a lookup3 checksum of the bytes before it: signature (8),
-// version, size of offsets, size of lengths, flags (1 each), 4 addresses; recompute it.
-void closedSuperblock(std::vector<char>& image) {
-  auto* u = reinterpret_cast<unsigned char*>(image.data());
-  static const unsigned char sig[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
-  if (image.size() < 12 || std::memcmp(u, sig, 8) != 0)
-    throw H5::FileIException("ModelArchive::save", "file image has no HDF5 superblock at offset 0");
-  if (u[8] < 2) return;  // versions 0 and 1 have neither these flags nor a checksum
-  u[11] = 0;
-  const std::size_t body = 12 + 4 * static_cast<std::size_t>(u[9]);
-  if (image.size() < body + 4) throw H5::FileIException("ModelArchive::save", "file image is truncated");
-  const std::uint32_t sum = lookup3(u, body);
-  for (int i = 0; i < 4; ++i) u[body + i] = static_cast<unsigned char>(sum >> (8 * i));
-}
-
-}  // namespace
 
 // ------------------------------------------------------------------------------------
 
@@ -387,13 +228,6 @@ std::uint64_t ModelArchive::entryChecksum(const std::string& name, const Entry& 
       h.update(e.text.data(), e.text.size());
   }
   return h.digest();
-}
-
-std::uint64_t ModelArchive::rootChecksum() const {
-  std::vector<std::pair<std::string, std::uint64_t>> sums;
-  sums.reserve(entries_.size());
-  for (const auto& [name, e] : entries_) sums.emplace_back(name, entryChecksum(name, e));
-  return rootChecksumOf(sums, kFormatVersion);
 }
 
 void ModelArchive::fail(Kind kind, const std::string& problem) const {
@@ -547,83 +381,10 @@ double ModelArchive::getScalar(const std::string& name) const {
 // Saving
 
 void ModelArchive::save(const std::string& path) const {
-  const fs::path target(path);
-  if (target.filename().empty()) throw ModelFileError(Kind::Io, path, "not a file name");
-  // The whole file is built in memory by HDF5's core driver (no backing store), then
-  // written from that buffer with one atomic write (temporary, fsync, rename). libhdf5 1.10 does not
-  // survive a failed write() on a real file: closing the handles after EFBIG/ENOSPC
-  // segfaults in H5F__close (docs/reliability.md), so HDF5 never touches the disk here
-  // and a full disk is an ordinary write error of writeFileAtomically.
-  std::string write_error;
-  {
-    std::lock_guard<std::mutex> lock(hdf5Mutex());
-    silenceHdf5();
-    try {
-      std::uint64_t payload = 0;
-      for (const auto& kv : entries_)
-        payload += kv.second.f32.size() * 4 + kv.second.f64.size() * 8 + kv.second.i32.size() * 4 +
-                   kv.second.text.size() + 512;
-      ArchivePropertyLists pl;
-      // Grow the memory image in steps of about an eighth of the expected size.
-      pl.fapl.setCore(static_cast<std::size_t>(std::max<std::uint64_t>(payload / 8, 1 << 16)), false);
-      // The name only identifies the in-memory file inside HDF5; nothing is created.
-      H5::H5File file(target.filename().string() + ".in-memory", H5F_ACC_TRUNC, pl.fcpl, pl.fapl);
-      {
-        H5::Group root = file.openGroup("/");
-        writeRootAttributes(root, entries_.size(), rootChecksum());
-        std::map<std::string, H5::Group> groups;
-        for (const auto& [name, e] : entries_) {
-          H5::Group parent = parentGroup(root, name, groups, pl.gcpl);
-          writeEntry(parent, splitName(name).back(), name, e, pl.dcpl);
-        }
-      }
-      // Every object is closed: flush the metadata cache into the memory image.
-      if (H5Fflush(file.getId(), H5F_SCOPE_GLOBAL) < 0)
-        throw H5::FileIException("ModelArchive::save", "H5Fflush failed");
-      const ssize_t size = H5Fget_file_image(file.getId(), nullptr, 0);  // the image's size (EOA)
-      if (size <= 0) throw H5::FileIException("ModelArchive::save", "H5Fget_file_image failed");
-      const std::size_t n = static_cast<std::size_t>(size);
-      // Write the core driver's own buffer (no copy of a feature store of many GB): its
-      // handle is the address of the buffer pointer. Trusted only if it holds this
-      // image's superblock (signature, version 2+, end-of-file address = size); else copy.
-      const char* mem = nullptr;
-      void* handle = nullptr;
-      if (H5Fget_vfd_handle(file.getId(), H5P_DEFAULT, &handle) >= 0 && handle)
-        mem = *static_cast<const char* const*>(handle);
-      H5Eclear2(H5E_DEFAULT);
-      std::vector<char> head;
-      if (mem) {
-        head.assign(mem, mem + std::min<std::size_t>(n, 256));
-        const auto* u = reinterpret_cast<const unsigned char*>(head.data());
-        std::uint64_t eof = 0;
-        static const unsigned char sig[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
-        const bool ok = head.size() >= 48 && std::memcmp(u, sig, 8) == 0 && u[8] >= 2 && u[9] == 8 &&
-                        (std::memcpy(&eof, u + 28, 8), eof == n);  // 8-byte addresses, little-endian
-        if (!ok) mem = nullptr;
-      }
-      std::vector<char> image;
-      if (!mem) {  // copy the whole image
-        image.resize(n);
-        if (H5Fget_file_image(file.getId(), image.data(), n) != size)
-          throw H5::FileIException("ModelArchive::save", "H5Fget_file_image failed");
-        head.assign(image.begin(), image.begin() + std::min<std::size_t>(n, 256));
-        mem = image.data();
-      }
-      closedSuperblock(head);
-      try {
-        writeFileAtomically(path, {{head.data(), head.size()}, {mem + head.size(), n - head.size()}});
-      } catch (const std::runtime_error& e) {
-        // The message names the file ("<path>: write failed: No space left on device").
-        std::string what = e.what();
-        if (what.compare(0, path.size() + 2, path + ": ") == 0) what = what.substr(path.size() + 2);
-        write_error = what;
-      }
-      file.close();
-    } catch (const H5::Exception& e) {
-      throw ModelFileError(Kind::Io, path, "cannot build the model file in memory: " + hdf5Detail(e));
-    }
-  }
-  if (!write_error.empty()) throw ModelFileError(Kind::Io, path, write_error);
+  ModelArchiveWriter writer(path);
+  writer.putReferenced(*this);
+  writer.open();
+  writer.commit();
 }
 
 // ------------------------------------------------------------------------------------

@@ -1,10 +1,9 @@
 #pragma once
-// Internal to the io layer: the HDF5 pieces shared by ModelArchive (whole archives built in
-// memory, model_archive.cpp), ModelArchiveWriter (streamed archives written to disk,
-// model_archive_writer.cpp) and ArchiveReader (archives read entry by entry,
-// archive_reader.cpp), so that all write and read exactly the layout of
-// docs/model_file.md and hash with one definition of the checksums. Not installed; not a
-// public API.
+// Internal to the io layer: the HDF5 pieces shared by ModelArchive (in-memory archives and
+// load(), model_archive.cpp), ModelArchiveWriter (the one writer, model_archive_writer.cpp)
+// and ArchiveReader (archives read entry by entry, archive_reader.cpp), so that all read
+// exactly the layout of docs/model_file.md and hash with one definition of the checksums.
+// Not installed; not a public API.
 #include <H5Cpp.h>
 
 #include <cstdint>
@@ -31,38 +30,6 @@ std::string hdf5Detail(const H5::Exception& e);
 std::uint64_t elementCount(const std::vector<std::uint64_t>& shape);
 /// '/'-separated components of an entry name.
 std::vector<std::string> splitName(const std::string& name);
-
-/// Fixed-length, NUL-padded UTF-8 string type of `n` bytes (at least 1).
-H5::StrType fixedStringType(std::size_t n);
-void writeStringAttr(H5::H5Object& obj, const char* name, const std::string& value);
-template <typename T>
-void writeScalarAttr(H5::H5Object& obj, const char* name, const H5::PredType& file_type,
-                     const H5::PredType& mem_type, T value) {
-  H5::Attribute a = obj.createAttribute(name, file_type, H5::DataSpace(H5S_SCALAR));
-  a.write(mem_type, &value);
-}
-
-/// Property lists of every kdes archive: HDF5 >= 1.8 object headers (with checksums), no
-/// object modification times (the same content gives the same bytes), strong close.
-struct ArchivePropertyLists {
-  ArchivePropertyLists();
-  H5::FileAccPropList fapl;
-  H5::FileCreatPropList fcpl;
-  H5::DSetCreatPropList dcpl;
-  H5::PropList gcpl{H5P_GROUP_CREATE};
-};
-
-/// Writes the root attributes (format, format_version, writer, entry_count, checksum), in
-/// this order.
-void writeRootAttributes(H5::Group& root, std::uint64_t entry_count, std::uint64_t root_checksum);
-/// Opens (creating on first use, in `groups`) the groups of `name` below `root` and returns
-/// the parent group of its dataset.
-H5::Group parentGroup(H5::Group& root, const std::string& name,
-                      std::map<std::string, H5::Group>& groups, const H5::PropList& gcpl);
-/// Creates and writes the dataset of one in-memory entry with its "kind" and checksum
-/// attributes (the checksum of `e` in the format version written, kFormatVersion).
-void writeEntry(H5::Group& parent, const std::string& leaf, const std::string& name,
-                const ModelArchive::Entry& e, const H5::DSetCreatPropList& dcpl);
 
 /// The checksum of one format version, fed in pieces: FNV-1a 64 (version 1) or XXH3-64
 /// with seed 0 (version 2). Either hashes the concatenation of the pieces, so any split of
@@ -134,10 +101,5 @@ void checkKind(const std::string& source, const std::string& name, ModelArchive:
                ModelArchive::EntryKind wanted);
 void checkShape(const std::string& source, const std::string& name,
                 const std::vector<std::uint64_t>& shape, long rows, long cols);
-
-/// Bob Jenkins' lookup3 (hashlittle, initial value 0): HDF5's metadata checksum.
-std::uint32_t lookup3(const unsigned char* k, std::size_t length);
-/// Offset of the superblock's "end of file address" (versions 2 and 3, 8-byte offsets).
-constexpr std::size_t kSuperblockEofOffset = 28;
 
 }  // namespace kdes::io::detail

@@ -1,25 +1,31 @@
-// ModelArchiveWriter: a kdes archive written to disk row block by row block (see
-// model_archive_writer.h for the protocol and docs/model_file.md for the format).
+// ModelArchiveWriter: the one writer of kdes archives (see model_archive_writer.h for the
+// protocol and docs/model_file.md for the format); ModelArchive::save is a use of it.
 //
 // Order of operations in open(), chosen so that libhdf5 never sees a failed write():
-//   1. mkstemp the temporary, lock it (open file description lock: removeStaleTemporaries
-//      leaves it alone), and posix_fallocate the bound on it: a full disk or a file-size
+//   1. The size to reserve (reservationSize). Large files (HDF5's metadata allowance of
+//      64 KiB + 16 KiB per entry and group at most 1/16 of the raw bytes; about 1-2 KiB
+//      per entry in practice): raw bytes + that allowance. Small files: the exact size,
+//      the largest end of allocation of the file laid out in memory first (HDF5's core
+//      driver, no backing store, so no disk and no file-size limit: the calls of step 4,
+//      but each matrix and vector gets only its first value, which allocates its storage
+//      where the whole write does, and no checksum). A small file thus asks a nearly full
+//      disk for no more than it takes; the layout's memory is about the file's size.
+//   2. mkstemp the temporary, lock it (open file description lock: removeStaleTemporaries
+//      leaves it alone), and posix_fallocate that size on it: a full disk or a file-size
 //      limit fails here, before HDF5 is involved.
-//   2. H5Fcreate on it (sec2 driver; H5F_ACC_TRUNC of the file we hold, which drops the
-//      reservation of step 1 but writes nothing: HDF5 keeps new metadata in its cache),
-//      then posix_fallocate the bound again, now for good. Should this second reservation
+//   3. H5Fcreate on it (sec2 driver; H5F_ACC_TRUNC of the file we hold, which drops the
+//      reservation of step 2 but writes nothing: HDF5 keeps new metadata in its cache),
+//      then posix_fallocate the size again, now for good. Should this second reservation
 //      fail (another process filled the disk in between), HDF5's descriptor is pointed at
 //      an anonymous memory file before the file is closed, so the metadata HDF5 writes
 //      while closing cannot fail either.
-//   3. The groups and datasets in sorted name order, exactly as ModelArchive::save creates
-//      them (root attributes first, then per dataset: create, allocate, "kind",
-//      checksum); the storage of a streamed matrix is allocated by writing its first value
-//      (contiguous layout, no fill value written), so the file's layout is that of an
-//      in-memory save of the same content.
-// Bound: the exact raw bytes of every entry + 64 KiB + 16 KiB per entry and group for
-// HDF5's metadata (object headers, attributes, the superblock, aggregation blocks; about
-// 1-2 KiB per entry in practice). After step 3 HDF5's end of allocation is checked
-// against the reservation (and the reservation extended if it were ever short).
+//   4. The root attributes, then the groups and datasets in sorted name order (per
+//      dataset: create, allocate by writing it whole or, for a streamed matrix, its first
+//      value, "kind", checksum). HDF5's end of allocation is checked against the
+//      reservation (and the reservation extended if it were ever short).
+// commit() closes the file, opens it again read-only for its end of allocation (HDF5
+// verifies the closed file's superblock doing so; closing released unused aggregator
+// space, so it can be below the reservation), cuts the file to it, fsyncs and renames.
 #include "kdes/io/model_archive_writer.h"
 
 #include <fcntl.h>
@@ -31,11 +37,13 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <list>
 #include <map>
 #include <stdexcept>
 #include <vector>
 
 #include "kdes/io/atomic_file.h"
+#include "kdes/version.h"
 #include "model_archive_hdf5.h"
 
 namespace kdes::io {
@@ -77,32 +85,141 @@ bool lockFile(int fd) {
 
 std::uint64_t elementSize(EK kind) { return kind == EK::MatrixF64 ? 8 : 4; }
 
-/// The in-memory entry `name` of `a`, rebuilt from its public getters.
-ModelArchive::Entry entryOf(const ModelArchive& a, const std::string& name) {
-  ModelArchive::Entry e;
-  e.kind = a.kind(name);
-  switch (e.kind) {
-    case EK::MatrixF32:
-    case EK::MatrixF64:
-      e = a.matrixEntry(name, e.kind, -1, -1);
-      break;
-    case EK::VectorI32: {
-      const std::vector<int> v = a.getInts(name);
-      e.shape = {static_cast<std::uint64_t>(v.size())};
-      e.i32.assign(v.begin(), v.end());
-      break;
-    }
-    case EK::String:
-    case EK::Json:
-      e.text = a.getString(name);  // a json entry's text as stored
-      break;
-  }
-  return e;
+std::uint64_t payloadBytes(const ModelArchive::Entry& e) {
+  return e.f32.size() * 4 + e.f64.size() * 8 + e.i32.size() * 4 + std::max<std::uint64_t>(e.text.size(), 1);
 }
 
-std::uint64_t payloadBytes(const ModelArchive::Entry& e) {
-  return e.f32.size() * 4 + e.f64.size() * 8 + e.i32.size() * 4 +
-         std::max<std::uint64_t>(e.text.size(), 1);
+// ---- HDF5 objects of an archive ----
+// Strings are fixed-length (never HDF5 variable-length types): variable-length data lives
+// in HDF5's global heap, which has no checksum, and a corrupted heap crashes the library.
+H5::StrType fixedStringType(std::size_t n) {
+  H5::StrType t(H5::PredType::C_S1, std::max<std::size_t>(n, 1));
+  t.setStrpad(H5T_STR_NULLPAD);
+  t.setCset(H5T_CSET_UTF8);
+  return t;
+}
+void writeStringAttr(H5::H5Object& obj, const char* name, const std::string& value) {
+  H5::StrType t = fixedStringType(value.size());
+  H5::Attribute a = obj.createAttribute(name, t, H5::DataSpace(H5S_SCALAR));
+  std::vector<char> buf(t.getSize(), '\0');
+  std::copy(value.begin(), value.end(), buf.begin());
+  a.write(t, buf.data());
+}
+template <typename T>
+void writeScalarAttr(H5::H5Object& obj, const char* name, const H5::PredType& file_type,
+                     const H5::PredType& mem_type, T value) {
+  H5::Attribute a = obj.createAttribute(name, file_type, H5::DataSpace(H5S_SCALAR));
+  a.write(mem_type, &value);
+}
+
+/// Property lists of every kdes archive: HDF5 >= 1.8 object headers (with checksums), no
+/// object modification times (the same content gives the same bytes), strong close, no
+/// flock by HDF5 (the temporary is ours and holds our lock; flock fails on file systems
+/// without it, some NFS and Lustre mounts).
+struct ArchivePropertyLists {
+  ArchivePropertyLists() {
+    fapl.setLibverBounds(H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+    fapl.setFcloseDegree(H5F_CLOSE_STRONG);
+    H5Pset_file_locking(fapl.getId(), false, true);
+    H5Pset_obj_track_times(fcpl.getId(), false);
+    H5Pset_obj_track_times(dcpl.getId(), false);
+    H5Pset_obj_track_times(gcpl.getId(), false);
+  }
+  H5::FileAccPropList fapl;
+  H5::FileCreatPropList fcpl;
+  H5::DSetCreatPropList dcpl;
+  H5::PropList gcpl{H5P_GROUP_CREATE};
+};
+
+/// format, format_version, writer, entry_count, checksum (0: written by commit()), in this order.
+void writeRootAttributes(H5::Group& root, std::uint64_t entry_count) {
+  writeStringAttr(root, "format", ModelArchive::kFormatName);
+  writeScalarAttr(root, "format_version", H5::PredType::STD_I32LE, H5::PredType::NATIVE_INT32,
+                  static_cast<std::int32_t>(ModelArchive::kFormatVersion));
+  writeStringAttr(root, "writer", std::string("kdes ") + KDES_VERSION_STRING);
+  writeScalarAttr(root, "entry_count", H5::PredType::STD_U64LE, H5::PredType::NATIVE_UINT64, entry_count);
+  writeScalarAttr(root, "checksum", H5::PredType::STD_U64LE, H5::PredType::NATIVE_UINT64, std::uint64_t{0});
+}
+
+/// Opens (creating on first use, in `groups`) the groups of `name` below `root` and returns
+/// the parent group of its dataset.
+H5::Group parentGroup(H5::Group& root, const std::string& name, std::map<std::string, H5::Group>& groups,
+                      const H5::PropList& gcpl) {
+  const auto parts = splitName(name);
+  H5::Group parent = root;
+  std::string prefix;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    prefix += (i ? "/" : "") + parts[i];
+    auto it = groups.find(prefix);
+    if (it == groups.end()) {
+      const hid_t gid = H5Gcreate2(parent.getId(), parts[i].c_str(), H5P_DEFAULT, gcpl.getId(), H5P_DEFAULT);
+      if (gid < 0) throw H5::GroupIException("ModelArchiveWriter", "cannot create group '" + prefix + "'");
+      it = groups.emplace(prefix, H5::Group(gid)).first;
+      // H5::Group(hid_t) takes its own reference; drop the one H5Gcreate2 returned.
+      if (H5Iget_ref(gid) > 1) H5Idec_ref(gid);
+    }
+    parent = it->second;
+  }
+  return parent;
+}
+
+const H5::PredType& fileType(EK kind) {
+  return kind == EK::MatrixF32   ? H5::PredType::IEEE_F32LE
+         : kind == EK::MatrixF64 ? H5::PredType::IEEE_F64LE
+                                 : H5::PredType::STD_I32LE;
+}
+
+/// Allocates the (contiguous) storage of a numeric dataset as its whole write would: by
+/// writing its first value (0; the real values overwrite it).
+void allocateByFirstValue(H5::DataSet& ds, int rank) {
+  H5::DataSpace fspace = ds.getSpace();
+  const hsize_t start[2] = {0, 0}, one[2] = {1, 1};
+  fspace.selectHyperslab(H5S_SELECT_SET, one, start);
+  const double zero = 0;
+  ds.write(&zero, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(rank, one), fspace);
+}
+
+/// The dataset of one whole entry, its payload written (`layout`: only what allocates its
+/// storage), with its "kind" and checksum attributes.
+H5::DataSet writeEntry(H5::Group& parent, const std::string& leaf, const ModelArchive::Entry& e,
+                       std::uint64_t checksum, const H5::DSetCreatPropList& dcpl, bool layout) {
+  H5::DataSet ds;
+  if (e.kind == EK::String || e.kind == EK::Json) {
+    H5::StrType t = fixedStringType(e.text.size());
+    ds = parent.createDataSet(leaf, t, H5::DataSpace(H5S_SCALAR), dcpl);
+    std::vector<char> buf(t.getSize(), '\0');
+    std::copy(e.text.begin(), e.text.end(), buf.begin());
+    ds.write(buf.data(), t);
+  } else {
+    std::vector<hsize_t> dims(e.shape.begin(), e.shape.end());
+    ds = parent.createDataSet(leaf, fileType(e.kind), H5::DataSpace(static_cast<int>(dims.size()), dims.data()), dcpl);
+    if (elementCount(e.shape) > 0) {
+      if (layout)
+        allocateByFirstValue(ds, static_cast<int>(dims.size()));
+      else if (e.kind == EK::MatrixF32)
+        ds.write(e.f32.data(), H5::PredType::NATIVE_FLOAT);
+      else if (e.kind == EK::MatrixF64)
+        ds.write(e.f64.data(), H5::PredType::NATIVE_DOUBLE);
+      else
+        ds.write(e.i32.data(), H5::PredType::NATIVE_INT32);
+    }
+  }
+  writeStringAttr(ds, "kind", ModelArchive::kindName(e.kind));
+  writeScalarAttr(ds, ModelArchive::checksumAttribute(ModelArchive::kFormatVersion), H5::PredType::STD_U64LE,
+                  H5::PredType::NATIVE_UINT64, checksum);
+  return ds;
+}
+
+/// HDF5's end of allocation of an open file: H5Fget_eoa (sec2 driver; it refuses drivers
+/// without SWMR support), else the size of the file's image (core driver: its end of
+/// allocation).
+haddr_t endOfAllocation(const H5::H5File& file) {
+  haddr_t eoa = 0;
+  if (H5Fget_eoa(file.getId(), &eoa) >= 0) return eoa;
+  H5Eclear2(H5E_DEFAULT);
+  const ssize_t image = H5Fget_file_image(file.getId(), nullptr, 0);
+  if (image < 0) throw H5::FileIException("ModelArchiveWriter", "neither H5Fget_eoa nor H5Fget_file_image give the end of allocation");
+  return static_cast<haddr_t>(image);
 }
 
 }  // namespace
@@ -120,7 +237,8 @@ struct ModelArchiveWriter::Impl {
   std::string path;
   State state = State::Declaring;
   ModelArchive names;  // every entry as a 0 x 0 placeholder: ModelArchive's name rules
-  std::map<std::string, ModelArchive::Entry> small;  // written whole by open()
+  std::map<std::string, const ModelArchive::Entry*> small;  // written whole by open()
+  std::list<std::map<std::string, ModelArchive::Entry>> copies;  // what put() copied, until open()
   std::map<std::string, Streamed> streamed;
   std::map<std::string, std::uint64_t> sums;  // entry checksums (streamed: at commit)
   std::uint64_t reserved = 0;
@@ -200,6 +318,67 @@ struct ModelArchiveWriter::Impl {
     state = State::Failed;
   }
 
+  /// Creates every object of the file in `target` (step 1 or 4 of open()) and returns its root
+  /// group. `layout`: step 1, each numeric entry only allocated, no checksums, no datasets
+  /// kept. Returns in *peak the largest end of allocation seen after an entry.
+  H5::Group createObjects(H5::H5File& target, const ArchivePropertyLists& pl, bool layout, haddr_t* peak) {
+    H5::Group top = target.openGroup("/");
+    std::map<std::string, H5::Group> local;
+    std::map<std::string, H5::Group>& parents = layout ? local : groups;
+    const std::vector<std::string> all = names.names();  // sorted
+    writeRootAttributes(top, all.size());
+    *peak = endOfAllocation(target);
+    for (const auto& name : all) {
+      H5::Group parent = parentGroup(top, name, parents, pl.gcpl);
+      const std::string leaf = splitName(name).back();
+      auto it = streamed.find(name);
+      if (it == streamed.end()) {
+        writeEntry(parent, leaf, *small.at(name), layout ? 0 : sums.at(name), pl.dcpl, layout);
+      } else {
+        Streamed& s = it->second;
+        const hsize_t dims[2] = {s.rows, s.cols};
+        H5::DataSet ds = parent.createDataSet(leaf, fileType(s.kind), H5::DataSpace(2, dims), pl.dcpl);
+        if (s.rows * s.cols > 0) allocateByFirstValue(ds, 2);
+        writeStringAttr(ds, "kind", ModelArchive::kindName(s.kind));
+        writeScalarAttr(ds, ModelArchive::checksumAttribute(ModelArchive::kFormatVersion), H5::PredType::STD_U64LE,
+                        H5::PredType::NATIVE_UINT64, std::uint64_t{0});
+        if (!layout) s.ds = ds;
+      }
+      *peak = std::max(*peak, endOfAllocation(target));
+    }
+    return top;
+  }
+
+  /// Step 1 of open(): the bytes to reserve for the file. The generous bound (raw bytes +
+  /// 64 KiB + 16 KiB per entry and group for HDF5's metadata, about 1-2 KiB each in
+  /// practice) when that allowance is at most 1/16 of the raw bytes (large files: nothing
+  /// to compute, little waste); else the exact size, the largest end of allocation of the
+  /// file laid out in memory (HDF5's core driver, no backing store, no disk: the calls of
+  /// step 4 with each numeric entry only allocated), so that a small file asks a nearly
+  /// full disk for no more than it takes. "" in *error on success.
+  std::uint64_t reservationSize(std::string* error) {
+    std::uint64_t raw = 0, objects = 1;
+    for (const auto& [name, e] : small) raw += payloadBytes(*e);
+    for (const auto& [name, s] : streamed) raw += s.rows * s.cols * elementSize(s.kind);
+    for (const auto& name : names.names())
+      objects += 1 + static_cast<std::uint64_t>(std::count(name.begin(), name.end(), '/'));  // groups: upper bound
+    const std::uint64_t allowance = kMetadataBase + kMetadataPerObject * objects;
+    if (allowance <= raw / 16) return raw + allowance;
+    haddr_t peak = 0;
+    std::lock_guard<std::mutex> lock(hdf5Mutex());
+    silenceHdf5();
+    try {
+      ArchivePropertyLists pl;
+      pl.fapl.setCore(static_cast<std::size_t>(std::max<std::uint64_t>((raw + allowance) / 8, 1 << 16)), false);
+      H5::H5File layout(fs::path(path).filename().string() + ".layout", H5F_ACC_TRUNC, pl.fcpl, pl.fapl);
+      createObjects(layout, pl, true, &peak);
+      layout.close();
+    } catch (const H5::Exception& e) {
+      *error = "cannot lay the file out in memory: " + hdf5Detail(e);
+    }
+    return peak;
+  }
+
   template <typename T>
   void writeRows(const std::string& name, std::uint64_t first, std::uint64_t count, const T* rows) {
     if (state != State::Open)
@@ -260,9 +439,17 @@ ModelArchiveWriter::~ModelArchiveWriter() { abort(); }
 void ModelArchiveWriter::put(const ModelArchive& small) {
   if (impl_->state != Impl::State::Declaring)
     throw std::logic_error("ModelArchiveWriter::put: " + path_ + " is already open");
-  for (const auto& name : small.names()) {
+  for (const auto& [name, e] : small.entries_) impl_->declareName(name);
+  impl_->copies.push_back(small.entries_);
+  for (const auto& [name, e] : impl_->copies.back()) impl_->small[name] = &e;
+}
+
+void ModelArchiveWriter::putReferenced(const ModelArchive& small) {
+  if (impl_->state != Impl::State::Declaring)
+    throw std::logic_error("ModelArchiveWriter::putReferenced: " + path_ + " is already open");
+  for (const auto& [name, e] : small.entries_) {
     impl_->declareName(name);
-    impl_->small[name] = entryOf(small, name);
+    impl_->small[name] = &e;
   }
 }
 
@@ -292,39 +479,29 @@ void ModelArchiveWriter::open() {
   const fs::path target(path_);
   if (target.filename().empty()) m.fail(Kind::Io, "not a file name");
 
-  // The bound: exact raw bytes plus a generous allowance for HDF5's metadata.
-  const std::vector<std::string> all = m.names.names();  // sorted, as ModelArchive::save
-  std::uint64_t raw = 0, objects = all.size() + 1;
-  for (const auto& name : all) {
-    auto it = m.streamed.find(name);
-    if (it != m.streamed.end()) {
-      raw += it->second.rows * it->second.cols * elementSize(it->second.kind);
-    } else {
-      const ModelArchive::Entry& e = m.small.at(name);
-      raw += payloadBytes(e);
-      m.sums[name] = ModelArchive::entryChecksum(name, e);
-    }
-    objects += static_cast<std::uint64_t>(std::count(name.begin(), name.end(), '/'));  // groups (upper bound)
-  }
-  const std::uint64_t bound = raw + kMetadataBase + kMetadataPerObject * objects;
+  // 1. The size to reserve.
+  std::string why;
+  const std::uint64_t size = m.reservationSize(&why);
+  if (!why.empty()) m.fail(Kind::Io, why);
 
-  // 1. The temporary, locked, and a first reservation before HDF5 is involved.
+  // 2. The temporary, locked, and a first reservation before HDF5 is involved.
   std::string tmpl = temporaryTemplate(path_);
   m.fd = ::mkostemp(tmpl.data(), O_CLOEXEC);
   if (m.fd < 0) m.fail(Kind::Io, std::string("cannot create a temporary file: ") + std::strerror(errno));
   m.tmp = tmpl;
   m.state = Impl::State::Failed;  // until open() completes
   lockFile(m.fd);
-  std::string why = m.reserve(bound);
+  why = m.reserve(size);
   if (!why.empty()) {
     m.removeTemporary();
-    m.fail(Kind::Io, "write failed: " + why + " (reserving " + humanBytes(bound) + " for the file)");
+    m.fail(Kind::Io, "write failed: " + why + " (reserving " + humanBytes(size) + " for the file)");
   }
   if (::ftruncate(m.fd, 0) != 0) {
     why = std::strerror(errno);
     m.removeTemporary();
     m.fail(Kind::Io, "cannot truncate the temporary file: " + why);
   }
+  for (const auto& [name, e] : m.small) m.sums[name] = ModelArchive::entryChecksum(name, *e);
 
   std::string error;
   bool divert = true;
@@ -333,53 +510,19 @@ void ModelArchiveWriter::open() {
     silenceHdf5();
     try {
       ArchivePropertyLists pl;  // sec2 driver (HDF5's default): a file on disk
-      // No flock by HDF5: the temporary is ours (and holds our lock), and flock fails on
-      // file systems without it (some NFS and Lustre mounts), where saves never needed it.
-      H5Pset_file_locking(pl.fapl.getId(), false, true);
       m.file = std::make_unique<H5::H5File>(m.tmp, H5F_ACC_TRUNC, pl.fcpl, pl.fapl);
       m.hdf5_open = true;
-      // 2. The reservation for good (H5Fcreate truncated the file we hold; it wrote nothing).
-      why = m.reserve(bound);
-      if (!why.empty()) throw std::runtime_error("write failed: " + why + " (reserving " + humanBytes(bound) + " for the file)");
-      m.reserved = bound;
-      // 3. Root attributes (checksum written at commit), then every entry in name order.
-      m.root = m.file->openGroup("/");
-      writeRootAttributes(m.root, all.size(), 0);
-      for (const auto& name : all) {
-        H5::Group parent = parentGroup(m.root, name, m.groups, pl.gcpl);
-        const std::string leaf = splitName(name).back();
-        auto it = m.streamed.find(name);
-        if (it == m.streamed.end()) {
-          writeEntry(parent, leaf, name, m.small.at(name), pl.dcpl);
-          m.small.erase(name);  // written: not needed any more
-          continue;
-        }
-        Impl::Streamed& s = it->second;
-        const hsize_t dims[2] = {s.rows, s.cols};
-        const bool f32 = s.kind == EK::MatrixF32;
-        s.ds = parent.createDataSet(leaf, f32 ? H5::PredType::IEEE_F32LE : H5::PredType::IEEE_F64LE,
-                                    H5::DataSpace(2, dims), pl.dcpl);
-        if (s.rows * s.cols > 0) {
-          // Allocate the storage now (where ModelArchive::save's whole write allocates it):
-          // write the first value; the caller's rows overwrite it.
-          H5::DataSpace fspace = s.ds.getSpace();
-          const hsize_t start[2] = {0, 0}, one[2] = {1, 1};
-          fspace.selectHyperslab(H5S_SELECT_SET, one, start);
-          const double zero = 0;
-          s.ds.write(&zero, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(2, one), fspace);
-        }
-        writeStringAttr(s.ds, "kind", ModelArchive::kindName(s.kind));
-        writeScalarAttr(s.ds, ModelArchive::checksumAttribute(ModelArchive::kFormatVersion),
-                        H5::PredType::STD_U64LE, H5::PredType::NATIVE_UINT64, std::uint64_t{0});
-      }
-      // Everything is allocated now: HDF5's end of allocation must be inside the reservation.
+      // 3. The reservation for good (H5Fcreate truncated the file we hold; it wrote nothing).
+      why = m.reserve(size);
+      if (!why.empty()) throw std::runtime_error("write failed: " + why + " (reserving " + humanBytes(size) + " for the file)");
+      m.reserved = size;
+      // 4. Every object, the whole entries with their payloads.
       haddr_t eoa = 0;
-      if (H5Fget_eoa(m.file->getId(), &eoa) < 0) throw H5::FileIException("ModelArchiveWriter", "H5Fget_eoa failed");
-      if (eoa > bound) {
-        const std::uint64_t more = eoa + kMetadataBase;
-        why = m.reserve(more);
-        if (!why.empty()) throw std::runtime_error("write failed: " + why + " (reserving " + humanBytes(more) + " for the file)");
-        m.reserved = more;
+      m.root = m.createObjects(*m.file, pl, false, &eoa);
+      if (eoa > m.reserved) {  // never expected: the layout is exact, the bound generous
+        why = m.reserve(eoa);
+        if (!why.empty()) throw std::runtime_error("write failed: " + why + " (reserving " + humanBytes(eoa) + " for the file)");
+        m.reserved = eoa;
       }
       divert = false;
     } catch (const H5::Exception& e) {
@@ -388,6 +531,8 @@ void ModelArchiveWriter::open() {
       error = e.what();
     }
   }
+  m.small.clear();  // written: the entries are not needed any more
+  m.copies.clear();
   if (!error.empty()) {
     m.discard(divert || m.reserved == 0);
     m.fail(Kind::Io, error);
@@ -461,24 +606,26 @@ void ModelArchiveWriter::commit() {
     m.fail(Kind::Io, error);
   }
 
-  // The closed file's superblock: a clean status flag and a valid checksum (HDF5 rewrites
-  // both when it closes a file it wrote), and its end-of-file address, to cut the reserved
-  // space the file does not use.
+  // The closed file's end of allocation, to cut the reserved space the file does not use:
+  // HDF5 reads it from the superblock it wrote (and checks that superblock's checksum).
   auto fail = [&](const std::string& problem) {
     m.removeTemporary();
     m.state = Impl::State::Failed;
     m.fail(Kind::Io, problem);
   };
-  unsigned char sb[48] = {};
-  if (::pread(m.fd, sb, sizeof sb, 0) != static_cast<ssize_t>(sizeof sb))
-    fail(std::string("cannot read back the superblock: ") + std::strerror(errno));
-  static const unsigned char sig[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
-  std::uint64_t eoa = 0;
-  std::memcpy(&eoa, sb + kSuperblockEofOffset, 8);
-  std::uint32_t stored = 0;
-  std::memcpy(&stored, sb + 44, 4);
-  if (std::memcmp(sb, sig, 8) != 0 || sb[8] < 2 || sb[9] != 8 || sb[11] != 0 || lookup3(sb, 44) != stored)
-    fail("HDF5 left an unexpected superblock (not version 2+, 8-byte addresses, closed, checksummed)");
+  haddr_t eoa = 0;
+  {
+    std::lock_guard<std::mutex> lock(hdf5Mutex());
+    try {
+      ArchivePropertyLists pl;
+      H5::H5File closed(m.tmp, H5F_ACC_RDONLY, H5::FileCreatPropList::DEFAULT, pl.fapl);
+      eoa = endOfAllocation(closed);
+      closed.close();
+    } catch (const H5::Exception& e) {
+      error = "cannot read back the written file: " + hdf5Detail(e);
+    }
+  }
+  if (!error.empty()) fail(error);
   struct stat st {};
   if (::fstat(m.fd, &st) != 0 || static_cast<std::uint64_t>(st.st_size) < eoa)
     fail("the file is shorter than HDF5's end of allocation (" + std::to_string(eoa) + " bytes)");

@@ -166,9 +166,9 @@ TEST(ModelArchive, SameArchiveGivesTheSameBytes) {
 }
 
 TEST(ModelArchive, FullDiskIsAClearErrorAndKeepsTheOldFile) {
-  // RLIMIT_FSIZE with SIGXFSZ ignored: write() fails with EFBIG, as on a full disk. HDF5
-  // builds the file in memory, so this is an ordinary write error (libhdf5 1.10 used to
-  // segfault closing a real file after a failed write).
+  // RLIMIT_FSIZE with SIGXFSZ ignored: write() fails with EFBIG, as on a full disk. The
+  // file's size is reserved before HDF5 writes to it, so this is an ordinary error of the
+  // reservation (libhdf5 1.10 segfaults closing a real file after a failed write).
   kdes::test::TempDir tmp("model_archive");
   const std::string path = (tmp.path() / "m.h5").string();
   ModelArchive old;

@@ -134,7 +134,7 @@ TEST(ModelArchiveWriter, EveryEntryKindRoundTripsAndEqualsTheInMemorySave) {
   EXPECT_EQ(a.getMatrix<Eigen::MatrixXf>("features/x")(36, 4), c.x[36 * 5 + 4]);
   EXPECT_EQ(a.getMatrix<Eigen::MatrixXd>("features/y")(5, 2), c.y[17]);
   EXPECT_EQ(a.getMatrix<Eigen::MatrixXf>("features/narrow").rows(), 4);
-  // Same layout as the in-memory save: the very same bytes.
+  // Same layout as the whole save: the very same bytes.
   EXPECT_TRUE(kdes::test::readFileBytes(streamed) == kdes::test::readFileBytes(saved))
       << "streamed " << fs::file_size(streamed) << " bytes, saved " << fs::file_size(saved) << " bytes";
   // The superblock of the closed file: version 2, status flags cleared.
@@ -369,4 +369,33 @@ TEST(ModelArchiveWriter, StaleTemporariesAreRemovedALiveWritersIsKept) {
   w.commit();
   expectSameArchive(ModelArchive::load(p.string()), c.inMemory());
   EXPECT_EQ(ModelArchiveWriter::removeStaleTemporaries(p.string()), 0);
+}
+
+TEST(ModelArchiveWriter, ASmallFileReservesWhatItTakesALargeOneABound) {
+  // Small: laid out in memory first, so the reservation is the file's size (HDF5 may give
+  // back a little unused aggregator space when it closes the file) and a nearly full disk
+  // is asked for no more. Large (metadata allowance <= 1/16 of the payload): raw bytes +
+  // 64 KiB + 16 KiB per entry and group.
+  kdes::test::TempDir tmp("archive_writer");
+  const Content c;
+  const fs::path p = tmp.path() / "small.h5";
+  ModelArchiveWriter w(p.string());
+  c.declare(w);
+  w.open();
+  const std::uint64_t reserved = w.reservedBytes();
+  c.writeAll(w);
+  w.commit();
+  EXPECT_GE(reserved, fs::file_size(p));
+  EXPECT_LE(reserved, fs::file_size(p) + 4096) << "file " << fs::file_size(p) << " bytes";
+  const std::size_t rows = 1024, cols = 1024;  // 4 MiB
+  ModelArchiveWriter big((tmp.path() / "big.h5").string());
+  big.declareMatrix("features/x", EK::MatrixF32, rows, cols);
+  big.open();
+  EXPECT_EQ(big.reservedBytes(), rows * cols * 4 + 64 * 1024 + 16 * 1024 * 3);  // root, features, x
+  const std::vector<float> v = values<float>(rows, cols, 0.f);
+  big.writeRows("features/x", 0, rows, v.data());
+  big.commit();
+  EXPECT_LE(fs::file_size(tmp.path() / "big.h5"), rows * cols * 4 + 64 * 1024 + 16 * 1024 * 3);
+  EXPECT_EQ(ModelArchive::load((tmp.path() / "big.h5").string()).getMatrix<Eigen::MatrixXf>("features/x")(1023, 1023),
+            v.back());
 }

@@ -15,8 +15,11 @@
 // or extra entry, another format or another version is a ModelFileError naming the
 // file and the problem, never a silent wrong answer.
 //
-// Saving is atomic: the file is written to a temporary name in the same folder,
-// fsync'ed and renamed over the target, so readers see either the old or the new file.
+// Saving is atomic: the file is written to a temporary name in the same folder, whose
+// whole size is reserved before any byte is written (a full disk is a clear error, never
+// a half-written file), fsync'ed and renamed over the target, so readers see either the
+// old or the new file. save() is io::ModelArchiveWriter (model_archive_writer.h) writing
+// every entry whole; the same archive gives the same bytes.
 //
 // Matrices: putMatrix/getMatrix are templates over any Eigen-like dense matrix type
 // (rows(), cols(), operator()(i, j), Scalar float or double), so this header (and the io
@@ -113,7 +116,9 @@ class ModelArchive {
   std::size_t size() const { return entries_.size(); }
 
   // ---- files ----
-  /// Atomic save (temp file in the same folder + fsync + rename). Throws ModelFileError(Io).
+  /// Atomic save (temp file in the same folder, its size reserved first, fsync, rename) by
+  /// io::ModelArchiveWriter, without a copy of the entries. Throws ModelFileError(Io)
+  /// naming the file, e.g. "... write failed: No space left on device (reserving ...)".
   void save(const std::string& path) const;
   /// Loads and validates format, version, structure and checksums. Reads every entry: for
   /// a few entries of a large file, use io::ArchiveReader (archive_reader.h).
@@ -147,11 +152,11 @@ class ModelArchive {
   const Entry& matrixEntry(const std::string& name, EntryKind kind, long rows, long cols) const;
 
  private:
-  friend class ArchiveReader;  // builds archives of the entries it reads
+  friend class ArchiveReader;        // builds archives of the entries it reads
+  friend class ModelArchiveWriter;  // writes the entries without copying them
   const Entry& entry(const std::string& name, EntryKind kind) const;
   void put(const std::string& name, Entry e);
   [[noreturn]] void fail(ModelFileError::Kind kind, const std::string& problem) const;
-  std::uint64_t rootChecksum() const;
 
   std::map<std::string, Entry> entries_;
   std::string source_ = "<in-memory archive>";

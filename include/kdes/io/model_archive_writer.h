@@ -1,9 +1,8 @@
 #pragma once
-// ModelArchiveWriter: writes a kdes archive (docs/model_file.md) whose large matrices never
-// have to be whole in memory: the caller hands their rows over in blocks, in any order.
+// ModelArchiveWriter: the one writer of kdes archives (docs/model_file.md). Its large
+// matrices never have to be whole in memory: the caller hands their rows over in blocks, in
+// any order. ModelArchive::save is this writer with every entry written whole.
 //
-// The file is the same format as io::ModelArchive::save writes (same groups, attributes,
-// per-entry FNV-1a checksums and root checksum; ModelArchive::load reads it unchanged).
 // Use it for stores that would not fit in memory twice, e.g. kdes_extract's final merge:
 //
 //   ModelArchiveWriter w("out/features.h5");
@@ -15,21 +14,22 @@
 //
 // How it stays safe on a full disk. libhdf5 1.10 does not survive a failed write() on a
 // real file (closing it afterwards segfaults, docs/reliability.md Findings 1), so HDF5 must
-// never see one. open() therefore reserves the file's whole size before HDF5 writes any
-// byte: the exact raw size of every entry plus a generous bound for HDF5's metadata,
-// reserved with posix_fallocate on the temporary `.<name>.tmp.XXXXXX` in the target's
-// folder. A full disk or a file-size limit is then a ModelFileError (kind Io) naming the
-// file ("... No space left on device" / "File too large") before any data is written;
-// every later write lands inside the reserved space. commit() reads every streamed matrix
-// back in blocks to compute its checksum (rows may arrive in any order; this also reads
-// the written data once), writes the checksums, closes the file, cuts it to HDF5's end of
-// allocation, fsyncs, renames it over the target and fsyncs the folder. Readers see the
-// old file or the new one, never a partial one. Any error, or destruction without commit(),
-// removes the temporary; a killed process leaves it behind (hidden), and
-// removeStaleTemporaries() deletes those that no live writer holds (each writer keeps an
-// open-file-description lock on its temporary).
+// never see one. open() therefore first lays the file out in memory (the same HDF5 calls
+// with each matrix only allocated, not written) for the exact size it takes on disk, and
+// reserves that size with posix_fallocate on the temporary `.<name>.tmp.XXXXXX` in the
+// target's folder before HDF5 writes any byte. A full disk or a file-size limit is then a
+// ModelFileError (kind Io) naming the file ("... No space left on device" / "File too
+// large") before any data is written; every later write lands inside the reserved space.
+// commit() reads every streamed matrix back in blocks to compute its checksum (rows may
+// arrive in any order; this also reads the written data once), writes the checksums,
+// closes the file, cuts it to HDF5's end of allocation, fsyncs, renames it over the target
+// and fsyncs the folder. Readers see the old file or the new one, never a partial one. Any
+// error, or destruction without commit(), removes the temporary; a killed process leaves
+// it behind (hidden), and removeStaleTemporaries() deletes those that no live writer
+// holds (each writer keeps an open-file-description lock on its temporary).
 //
-// Memory: the small entries, one bit per streamed row, and a 4 MiB read-back buffer.
+// Memory: the small entries (put() copies them, putReferenced() does not), one bit per
+// streamed row, and a 4 MiB read-back buffer. The same content gives the same bytes.
 // Not thread-safe (one writer per thread); HDF5 calls are serialised with ModelArchive's.
 #include <cstdint>
 #include <memory>
@@ -49,8 +49,13 @@ class ModelArchiveWriter {
   ModelArchiveWriter& operator=(const ModelArchiveWriter&) = delete;
 
   // ---- before open() ----
-  /// Every entry of `small` becomes an entry of the file, written whole by open().
+  /// Every entry of `small` becomes an entry of the file, written whole by open() (from a
+  /// copy taken now). Names follow ModelArchive's rules; one already declared or put is
+  /// std::invalid_argument.
   void put(const ModelArchive& small);
+  /// As put(), but open() writes the entries from `small` itself (no copy): `small` must
+  /// stay alive and unchanged until open() returns.
+  void putReferenced(const ModelArchive& small);
   /// A matrix_f32 (kind MatrixF32) or matrix_f64 (MatrixF64) entry of rows x cols whose
   /// rows are written later with writeRows. Names follow ModelArchive's rules; a name
   /// already declared or put is std::invalid_argument.
