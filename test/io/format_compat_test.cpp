@@ -16,7 +16,7 @@
 
 #include "kdes/io/archive_reader.h"
 #include "kdes/io/model_archive.h"
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/rgbd_frame.h"
 #include "kdes/pipeline/feature_store.h"
 #include "kdes/pipeline/recognizer.h"
 #include "kdes/version.h"
@@ -90,7 +90,7 @@ void expectLoadsAndPredicts(const fs::path& dir, int version, double score_toler
   EXPECT_EQ(rootVersion(tmp.path() / "m2.h5"), 2);
   const auto rec2 = kdes::pipeline::Recognizer::load((tmp.path() / "m2.h5").string());
   for (const auto& p : want.at("predictions")) {
-    const auto frame = kdes::io::loadFrame(kdes::io::FramePaths::forCrop(
+    const auto frame = kdes::frames::loadFrame(kdes::frames::FramePaths::forCrop(
         (kdes::test::sourceDir() / p.at("dir").get<std::string>()).string(), p.at("stem").get<std::string>()));
     const auto got = rec.predict(frame);
     EXPECT_EQ(rec2.predict(frame).scores, got.scores) << p.at("stem");
