@@ -8,7 +8,7 @@
 
 #include "app_common.h"
 #include "kdes/io/model_archive.h"
-#include "kdes/pipeline/extraction.h"
+#include "kdes/pipeline/store_extraction.h"
 #include "kdes/pipeline/extractor.h"
 
 namespace fs = std::filesystem;

@@ -15,7 +15,7 @@
 #include "kdes/io/dataset.h"
 #include "kdes/pipeline/config.h"
 #include "kdes/pipeline/descriptor_set.h"
-#include "kdes/pipeline/extraction.h"
+#include "kdes/pipeline/store_extraction.h"
 #include "kdes/pipeline/extractor.h"
 #include "kdes/pipeline/feature_store.h"
 #include "test_utils.h"

@@ -9,7 +9,7 @@
 
 #include "kdes/features/cloud_grid.h"
 #include "kdes/io/model_archive.h"
-#include "kdes/pipeline/extraction.h"
+#include "kdes/pipeline/store_extraction.h"
 #include "kdes/pipeline/extractor.h"
 #include "test_utils.h"
 

@@ -11,7 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "kdes/io/model_archive.h"
-#include "kdes/pipeline/extraction.h"
+#include "kdes/pipeline/store_extraction.h"
 #include "test_utils.h"
 
 namespace fs = std::filesystem;

@@ -1,4 +1,4 @@
-#include "kdes/pipeline/extraction.h"
+#include "kdes/pipeline/store_extraction.h"
 
 #include <fcntl.h>
 #include <omp.h>
