@@ -13,7 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "fault_runner.h"
+#include "app_runner.h"
 #include "kdes/io/model_archive.h"
 #include "test_utils.h"
 
@@ -52,15 +52,6 @@ class BadInputTest : public ::testing::Test {
     std::ofstream(config_) << R"({"codebook":{"words":20,"max_frames":30}})";
   }
 
-  RunResult run(const std::string& app, const std::vector<std::string>& args) {
-    const fs::path log = tmp_.path() / ("log-" + std::to_string(runs_++) + ".txt");
-    kdes::test::RunOptions o;
-    o.timeout_s = 300;  // generous for sanitizer builds; a hang fails, never blocks
-    RunResult r = kdes::test::runApp(app, args, log, o);
-    EXPECT_FALSE(r.timed_out) << app << " hung: " << r.output;
-    EXPECT_EQ(r.signal, 0) << app << " crashed (signal " << r.signal << "): " << r.output;
-    return r;
-  }
 
   std::vector<std::string> extractArgs(const fs::path& data, const fs::path& out) const {
     return {data.string(), "-o", out.string(), "--descriptors", "depth-gradient,size", "--config", config_.string(),
@@ -151,7 +142,7 @@ class BadInputTest : public ::testing::Test {
   fs::path bad_root_;  ///< this test's corpus (SetUp)
   fs::path src_, config_, good_;
   std::vector<BadFrame> bad_;
-  int runs_ = 0;
+  kdes::test::AppRunner run{tmp_.path()};
 };
 
 void expectNamed(const RunResult& r, const std::string& file, const std::string& what) {

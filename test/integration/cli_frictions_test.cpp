@@ -5,7 +5,7 @@
 #include <fstream>
 #include <set>
 
-#include "fault_runner.h"
+#include "app_runner.h"
 #include "kdes/io/model_archive.h"
 #include "kdes/pipeline/feature_store.h"
 #include "test_utils.h"
@@ -44,15 +44,6 @@ class CliFrictionsTest : public ::testing::Test {
     std::ofstream(config_) << R"({"codebook":{"words":16,"max_frames":12}})";
   }
 
-  RunResult run(const std::string& app, const std::vector<std::string>& args) {
-    const fs::path log = tmp_.path() / ("log-" + std::to_string(runs_++) + ".txt");
-    kdes::test::RunOptions o;
-    o.timeout_s = 300;
-    RunResult r = kdes::test::runApp(app, args, log, o);
-    EXPECT_FALSE(r.timed_out) << app << " hung: " << r.output;
-    EXPECT_EQ(r.signal, 0) << app << " crashed: " << r.output;
-    return r;
-  }
 
   std::vector<std::string> extract(const fs::path& data, const fs::path& out, const std::string& descriptors,
                                    std::vector<std::string> more = {}) const {
@@ -70,7 +61,7 @@ class CliFrictionsTest : public ::testing::Test {
 
   kdes::test::TempDir tmp_;
   fs::path src_, config_;
-  int runs_ = 0;
+  kdes::test::AppRunner run{tmp_.path()};
 };
 
 // Item 1: the store holds exactly what the last command selected; parts of other frames

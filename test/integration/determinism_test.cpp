@@ -22,7 +22,7 @@
 #include <set>
 #include <sstream>
 
-#include "fault_runner.h"
+#include "app_runner.h"
 #include "test_utils.h"
 
 namespace fs = std::filesystem;
@@ -92,15 +92,6 @@ class DeterminismTest : public ::testing::Test {
     return p;
   }
 
-  RunResult run(const std::string& app, const std::vector<std::string>& args) {
-    const fs::path log = tmp_.path() / ("log-" + std::to_string(runs_++) + ".txt");
-    kdes::test::RunOptions o;
-    o.timeout_s = 300;
-    RunResult r = kdes::test::runApp(app, args, log, o);
-    EXPECT_FALSE(r.timed_out) << app << " hung: " << r.output;
-    EXPECT_EQ(r.signal, 0) << app << " crashed: " << r.output;
-    return r;
-  }
 
   /// Extraction, evaluation and a saved model into `dest` with `threads` threads. Every
   /// run works in the same folder, then moves it to `dest`: a model records the absolute
@@ -128,7 +119,7 @@ class DeterminismTest : public ::testing::Test {
 
   kdes::test::TempDir tmp_{"kdes_determinism"};
   fs::path data_;
-  int runs_ = 0;
+  kdes::test::AppRunner run{tmp_.path()};
 };
 
 TEST_F(DeterminismTest, StoresModelsAndReportsAreBitIdenticalAcrossThreadsAndRuns) {
