@@ -1,14 +1,13 @@
 #pragma once
 // Shared by the kdes command-line tools: exit codes, messages, dataset selection flags.
 #include <CLI/CLI.hpp>
-#include <algorithm>
 #include <functional>
 #include <iostream>
-#include <sstream>
-#include <stdexcept>
 #include <string>
 #include <unistd.h>
 
+#include "kdes/eval/frame_selection.h"
+#include "kdes/eval/option_error.h"
 #include "kdes/io/dataset.h"
 #include "kdes/version.h"
 
@@ -60,52 +59,28 @@ struct DatasetFlags {
         ->allow_extra_args(false);
     app.add_option("--video", filter.videos, "only these videos (1, 2, 4)")->delimiter(',')->allow_extra_args(false);
   }
-  bool any() const { return !filter.categories.empty() || !filter.instances.empty() || !filter.videos.empty(); }
-
-  /// What an empty selection means, for the message: each filter value that matches no
-  /// frame of `scanned` ("no frame matches --instance apple_9"), or the filters together,
-  /// or a folder without frames.
-  std::string whyEmpty(const kdes::io::Dataset& scanned) const {
-    if (scanned.empty())
-      return scanned.root() +
-             ": no frames found (expected <category>_<instance>_<video>_<frame>_depthcrop.png files, in "
-             "category/instance folders or a flat folder)";
-    std::string msg;
-    auto check = [&](const char* flag, const auto& wanted, auto has) {
-      for (const auto& w : wanted)
-        if (!has(w)) {
-          std::ostringstream v;
-          v << w;
-          msg += std::string(msg.empty() ? "" : "; ") + "no frame matches " + flag + " " + v.str();
-        }
-    };
-    const auto cats = scanned.categories(), insts = scanned.instances();
-    check("--category", filter.categories,
-          [&](const std::string& c) { return std::find(cats.begin(), cats.end(), c) != cats.end(); });
-    check("--instance", filter.instances,
-          [&](const std::string& i) { return std::find(insts.begin(), insts.end(), i) != insts.end(); });
-    check("--video", filter.videos, [&](int v) {
-      for (const auto& e : scanned.entries())
-        if (e.id.video == v) return true;
-      return false;
-    });
-    if (msg.empty()) msg = "no frame matches the filters together (each matches some frame on its own)";
-    return scanned.root() + ": " + msg + " (" + std::to_string(scanned.size()) + " frames in the folder)";
-  }
-
-  /// Scans `root` and applies the filters; `malformed` (when given) sees each file whose
-  /// name does not parse, before the check. Throws (io::FrameError for a missing root,
-  /// std::runtime_error with whyEmpty()'s message when nothing is selected).
+  /// The selected frames of `root` (eval::selectFrames; its errors name these options).
   kdes::io::Dataset select(const std::string& root,
                            const std::function<void(const std::string&)>& malformed = {}) const {
-    const kdes::io::Dataset scanned = kdes::io::Dataset::scan(root);
-    if (malformed)
-      for (const auto& m : scanned.malformed()) malformed(m);
-    kdes::io::Dataset ds = scanned.filtered(filter);
-    if (ds.empty()) throw std::runtime_error(whyEmpty(scanned));
-    return ds;
+    return kdes::eval::selectFrames(root, filter, malformed);
   }
 };
+
+/// The exit code of a tool's work `body` (a callable returning one), or for an exception its
+/// message as "<tool>: <what>" on stderr and kUsage for eval::OptionError (a malformed
+/// option value), kInputError for any other.
+template <class Body>
+int exitCodeOf(const char* tool, Body&& body) {
+  try {
+    return body();
+  } catch (const kdes::eval::OptionError& e) {
+    std::cerr << tool << ": " << e.what() << "\n";
+    return kUsage;
+  } catch (const std::exception& e) {
+    std::cerr << tool << ": " << e.what() << "\n";
+    return kInputError;
+  }
+}
 
 inline bool stderrIsTty() { return ::isatty(2) != 0; }
 

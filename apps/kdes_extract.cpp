@@ -3,15 +3,9 @@
 // frame's local descriptors into object-level features (resumable, shardable).
 #include <omp.h>
 
-#include <filesystem>
-#include <set>
-
 #include "app_common.h"
-#include "kdes/io/model_archive.h"
 #include "kdes/pipeline/store_extraction.h"
-#include "kdes/pipeline/extractor.h"
 
-namespace fs = std::filesystem;
 using namespace kdes;
 
 int main(int argc, char** argv) {
@@ -71,81 +65,26 @@ int main(int argc, char** argv) {
     err(e.what());
     return app::kInputError;
   }
-  // Depth-only data asked for the (colour) default covariance set: the depth-only set, said;
-  // then whatever still needs colour that the data lacks is refused up front.
-  if (const std::string note = pipeline::adaptCovarianceToDataset(config, types, dataset); !note.empty())
-    std::cerr << "kdes_extract: " << note << "\n";
-  if (const std::string why = pipeline::missingColorReason(types, config, dataset); !why.empty()) {
-    err(root + ": " + why);
-    return app::kInputError;
-  }
   if (threads > 0) omp_set_num_threads(threads);
-  const fs::path out_dir(out);
-  const std::string codebook_path = (out_dir / "codebooks.h5").string();
-  const nlohmann::json stored_config = {{"descriptors", pipeline::joinDescriptorNames(types)},
-                                        {"config", pipeline::toJson(config)}};
   auto log = [](const std::string& m) { std::cerr << m << (m.empty() || m[0] != '\r' ? "\n" : ""); };
 
-  try {
-    std::error_code ec;
-    fs::create_directories(out_dir, ec);
-    if (!fs::is_directory(out_dir)) {
-      err(out + ": cannot create the output folder" + (ec ? ": " + ec.message() : ""));
-      return app::kInputError;
-    }
-    pipeline::LocalExtractor local(config, types);
-    pipeline::Codebooks books;
-    // Codebooks made for other descriptors (a superset) serve if every descriptor asked for
-    // here has its codebook made with the same parameters (pipeline::codebookMismatch).
-    auto codebooksMatch = [&](const io::ModelArchive& a) {
-      if (!a.contains("config"))
-        throw std::runtime_error(a.source() + ": not a codebook file of kdes_extract (no config entry)");
-      if (const std::string why = pipeline::codebookMismatch(a.getJson("config"), types, config); !why.empty())
-        throw std::runtime_error(a.source() + ": the codebooks do not fit this run: " + why);
-    };
-    if (!codebooks_from.empty()) {
-      const fs::path from = fs::is_directory(codebooks_from) ? fs::path(codebooks_from) / "codebooks.h5" : fs::path(codebooks_from);
-      io::ModelArchive a = io::ModelArchive::load(from.string());
-      codebooksMatch(a);
-      books = pipeline::loadCodebooks(a, types, config);
-      if (fs::absolute(from) != fs::absolute(codebook_path)) a.save(codebook_path);
-      std::cerr << "codebooks: taken from " << from.string() << "\n";
-    } else if (fs::exists(codebook_path)) {
-      io::ModelArchive a = io::ModelArchive::load(codebook_path);
-      codebooksMatch(a);
-      books = pipeline::loadCodebooks(a, types, config);
-      std::cerr << "codebooks: reusing " << codebook_path << "\n";
-    } else if (stage == "features" || stage == "parts" || stage == "merge") {
-      err(codebook_path + ": no codebooks yet (run with --stage codebooks or all first, or pass --codebooks)");
-      return app::kInputError;
-    } else {
-      pipeline::CodebookOptions co;
-      co.threads = threads;
-      co.log = log;
-      books = pipeline::learnCodebooks(dataset, local, co);
-      io::ModelArchive a;
-      a.putString("store/kind", "kdes-codebooks");
-      a.putJson("config", stored_config);
-      pipeline::saveCodebooks(a, books);
-      a.save(codebook_path);
-      std::cerr << "codebooks: saved " << codebook_path << "\n";
-    }
-    if (stage == "codebooks") return app::kOk;
-
-    pipeline::FeatureExtractor extractor(config, types, std::move(books));
-    pipeline::ExtractionOptions eo;
+  return app::exitCodeOf("kdes_extract", [&] {
+    pipeline::StoreExtractionOptions so;
+    so.codebooks_from = codebooks_from;
+    so.stage = stage;
+    so.notice = err;
+    pipeline::ExtractionOptions& eo = so.features;
     eo.output_dir = out;
     eo.threads = threads;
     eo.shard_index = shard_index;
     eo.shard_count = shard_count;
     eo.fail_on_error = on_error == "fail";
     eo.batch_size = batch;
-    eo.describe = stage != "merge";
-    eo.merge = stage != "parts";
-    eo.config = stored_config;
     eo.progress_tty = app::stderrIsTty();
     eo.log = log;
-    const auto sum = pipeline::runExtraction(dataset, [&](const io::RGBDFrame& f) { return extractor(f); }, eo);
+    const pipeline::StoreExtractionResult run = pipeline::extractStore(dataset, config, types, so);
+    if (!run.features_run) return app::kOk;
+    const pipeline::ExtractionSummary& sum = run.summary;
     if (eo.progress_tty) std::cerr << "\n";
     std::cerr << "summary: " << sum.computed << " frames described, " << sum.failed << " skipped, "
               << sum.already_done << " already done, in " << static_cast<int>(sum.seconds) << " s ("
@@ -173,22 +112,12 @@ int main(int argc, char** argv) {
       std::cerr << "export: raw values of the store (EMK vectors and log-covariance vectors, NOT transformed; "
                    "kdes_train's classifier applies sign(x)|x|^" << config.power
                 << " to EMK values and standardises covariance, then l2-normalises each block when combining)\n";
-      const auto store = pipeline::FeatureStore::load(sum.store_path);
-      for (const auto& [name, m] : store.features) {
-        for (bool inst : {false, true}) {
-          const std::string p = (out_dir / (name + (inst ? ".instance" : ".category") + ".libsvm")).string();
-          store.exportLibsvm(p, {name}, inst);
-          std::cout << p << "\n";
-        }
-      }
+      for (const auto& p : pipeline::exportLibsvmFiles(sum.store_path, out)) std::cout << p << "\n";
     }
     if (sum.failed_total > 0 && sum.failed_total == sum.total) {
       err("no frame could be described (" + std::to_string(sum.total) + " failed; reasons in the store's failures/)");
       return app::kInputError;
     }
     return sum.failed_total ? app::kPartialFailure : app::kOk;
-  } catch (const std::exception& e) {
-    err(e.what());
-    return app::kInputError;
-  }
+  });
 }

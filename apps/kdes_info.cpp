@@ -1,13 +1,13 @@
 // kdes_info: summary of an RGB-D Object Dataset folder and per-frame statistics
 // (crop size, fraction of valid depth, back-projected extent in metres).
 // Exit codes: 0 ok, 1 usage, 2 input error, 3 some frames could not be loaded.
-#include <algorithm>
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
 
 #include "app_common.h"
-#include "kdes/geometry/back_projection.h"
+#include "kdes/eval/frame_statistics.h"
+#include "kdes/geometry/intrinsics.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"Summarise an RGB-D Object Dataset folder (category/instance/<frame files>)"};
@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
   }
   ds.printSummary(std::cout);
   if (ds.empty()) {
-    std::cerr << "kdes_info: " << ds_flags.whyEmpty(scanned) << "\n";
+    std::cerr << "kdes_info: " << kdes::eval::whyNoFrames(scanned, ds_flags.filter) << "\n";
     return kdes::app::kInputError;
   }
 
@@ -44,7 +44,6 @@ int main(int argc, char** argv) {
   int failed = 0;
   std::vector<double> valid_fracs;
   const kdes::geometry::Intrinsics K;
-  pcl::PointCloud<pcl::PointXYZRGB> cloud;
   for (std::size_t i = 0; i < ds.size(); ++i) {
     kdes::io::RGBDFrame f;
     try {
@@ -54,33 +53,28 @@ int main(int argc, char** argv) {
       ++failed;
       continue;
     }
-    const double n = static_cast<double>(f.depth.total());
-    const double valid = cv::countNonZero(f.depth) / n;
-    const double in_mask = cv::countNonZero(f.mask) / n;
-    valid_fracs.push_back(valid);
-    if (max_frames == 0 || static_cast<int>(i) < max_frames) {
-      kdes::geometry::BackProjectionOptions opt;
-      opt.apply_mask = true;
-      kdes::geometry::backProject(f, K, cloud, opt);
-      const Eigen::Vector3f ext = kdes::geometry::cloudExtent(cloud);
+    const bool print = max_frames == 0 || static_cast<int>(i) < max_frames;
+    const kdes::eval::FrameStatistics st = kdes::eval::frameStatistics(f, K, print);
+    valid_fracs.push_back(st.valid_depth);
+    if (print) {
       char buf[64];
-      std::snprintf(buf, sizeof buf, "%.3f,%.3f,%.3f", ext.x(), ext.y(), ext.z());
+      std::snprintf(buf, sizeof buf, "%.3f,%.3f,%.3f", st.extent.x(), st.extent.y(), st.extent.z());
       std::cout << std::left << std::setw(28) << f.id.name() << std::right << std::setw(10)
-                << (std::to_string(f.width()) + "x" + std::to_string(f.height())) << std::setw(8)
-                << std::fixed << std::setprecision(3) << valid << std::setw(8) << in_mask << std::setw(22)
+                << (std::to_string(st.width) + "x" + std::to_string(st.height)) << std::setw(8)
+                << std::fixed << std::setprecision(3) << st.valid_depth << std::setw(8) << st.in_mask << std::setw(22)
                 << buf << "\n";
     }
   }
   if (max_frames != 0 && ds.size() > static_cast<std::size_t>(max_frames))
     std::cout << "... " << ds.size() - max_frames << " more frames (--frames 0 prints all)\n";
   if (!valid_fracs.empty()) {
-    std::sort(valid_fracs.begin(), valid_fracs.end());
-    std::cout << "valid-depth fraction over " << valid_fracs.size() << " frames: min " << valid_fracs.front()
-              << ", median " << valid_fracs[valid_fracs.size() / 2] << ", max " << valid_fracs.back() << "\n";
+    const kdes::eval::Spread v = kdes::eval::spreadOf(valid_fracs);
+    std::cout << "valid-depth fraction over " << valid_fracs.size() << " frames: min " << v.min << ", median "
+              << v.median << ", max " << v.max << "\n";
   }
   if (failed > 0) {
     std::cerr << "kdes_info: " << failed << " frame(s) could not be loaded\n";
-    return 3;
+    return kdes::app::kPartialFailure;
   }
-  return 0;
+  return kdes::app::kOk;
 }

@@ -2,86 +2,13 @@
 // recogniser trained by kdes_train.
 #include <omp.h>
 
-#include <pcl/conversions.h>
-#include <pcl/io/pcd_io.h>
-
-#include <cstdint>
-#include <filesystem>
 #include <iomanip>
-#include <map>
 
 #include "app_common.h"
-#include "kdes/eval/metrics.h"
-#include "kdes/geometry/cloud_to_frame.h"
+#include "kdes/eval/batch_prediction.h"
 #include "kdes/pipeline/recognizer.h"
 
-namespace fs = std::filesystem;
 using namespace kdes;
-
-namespace {
-
-struct Item {
-  std::string name;  // frame id or file
-  std::function<io::RGBDFrame()> load;
-  std::optional<io::FrameId> id;
-};
-
-/// The .pcd files under `dir` (recursively, following symlinked folders), in natural order.
-std::vector<std::string> pcdFiles(const std::string& dir) {
-  std::vector<std::string> out;
-  std::error_code ec;
-  fs::recursive_directory_iterator it(dir, fs::directory_options::follow_directory_symlink |
-                                               fs::directory_options::skip_permission_denied, ec), end;
-  for (; !ec && it != end; it.increment(ec)) {
-    if (it.depth() > 8) it.disable_recursion_pending();  // symlink loops
-    if (it->path().extension() == ".pcd") out.push_back(it->path().string());
-  }
-  std::sort(out.begin(), out.end(), io::naturalLess);
-  return out;
-}
-
-/// Reads a .pcd cloud and turns it into a frame (geometry::frameFromCloud). Axes:
-/// "camera" (X right, Y down, Z forward), "dataset" (the RGB-D Object Dataset's PCDs:
-/// x right, y forward, z up) or "auto": the depth axis is whichever of y and z has the
-/// larger median (in a 640 x 480 view with f = 570 px a lateral offset is at most 0.56
-/// of the depth, so the depth axis always has the larger median).
-io::RGBDFrame loadCloudFrame(const std::string& in, const std::string& axes, const geometry::Intrinsics& K) {
-  pcl::PointCloud<pcl::PointXYZRGB> cloud;
-  if (!fs::exists(in)) throw io::FrameError(io::FrameError::Kind::MissingFile, in, "file does not exist");
-  // Read the untyped cloud first: PCL's typed conversion indexes
-  // point 0 of an empty cloud (undefined behaviour in PCL 1.13).
-  pcl::PCLPointCloud2 blob;
-  if (pcl::io::loadPCDFile(in, blob) < 0)
-    throw io::FrameError(io::FrameError::Kind::CorruptImage, in, "not a readable PCD file");
-  if (static_cast<std::uint64_t>(blob.width) * blob.height == 0 || blob.data.empty())
-    throw io::FrameError(io::FrameError::Kind::CorruptImage, in, "PCD file holds no points");
-  pcl::fromPCLPointCloud2(blob, cloud);
-  bool dataset_axes = axes == "dataset";
-  if (axes == "auto") {
-    std::vector<float> ys, zs;
-    for (const auto& p : cloud)
-      if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) ys.push_back(p.y), zs.push_back(p.z);
-    if (!ys.empty()) {
-      const std::size_t m = ys.size() / 2;
-      std::nth_element(ys.begin(), ys.begin() + static_cast<long>(m), ys.end());
-      std::nth_element(zs.begin(), zs.begin() + static_cast<long>(m), zs.end());
-      dataset_axes = ys[m] > zs[m];
-    }
-  }
-  if (dataset_axes)
-    for (auto& p : cloud) {
-      const float x = p.x, y = p.y, z = p.z;
-      p.x = x, p.y = -z, p.z = y;
-    }
-  try {
-    return geometry::frameFromCloud(cloud, K);
-  } catch (const std::invalid_argument& e) {
-    throw std::runtime_error(in + ": " + e.what() + " (read with --pcd-axes " + (dataset_axes ? "dataset" : "camera") +
-                             "; the other convention is --pcd-axes " + (dataset_axes ? "camera" : "dataset") + ")");
-  }
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Classify RGB-D frames or point clouds with a trained kdes recogniser"};
@@ -110,135 +37,34 @@ int main(int argc, char** argv) {
                  "auto: the one whose depth axis (Z or y) has the larger median")
       ->check(CLI::IsMember({"auto", "camera", "dataset"}))->capture_default_str();
   if (int rc = app::parse(app, argc, argv); rc >= 0) return rc;
-  auto err = [](const std::string& m) { std::cerr << "kdes_predict: " << m << "\n"; };
   if (threads > 0) omp_set_num_threads(threads);
 
-  std::unique_ptr<pipeline::Recognizer> rec;
-  try {
-    rec = std::make_unique<pipeline::Recognizer>(pipeline::Recognizer::load(model_path));
-  } catch (const std::exception& e) {
-    err(e.what());
-    return app::kInputError;
-  }
-  if (!descriptors.empty()) {
-    try {
-      const auto want = pipeline::parseDescriptorList(descriptors);
-      if (want != rec->types()) {
-        err(model_path + ": the model uses descriptors " + pipeline::joinDescriptorNames(rec->types()) +
-            ", not the requested " + pipeline::joinDescriptorNames(want));
-        return app::kInputError;
+  return app::exitCodeOf("kdes_predict", [&] {
+    const pipeline::Recognizer rec = pipeline::Recognizer::load(model_path);
+    if (!descriptors.empty()) eval::requireDescriptors(rec, descriptors, model_path);
+    eval::PredictionInputOptions po;
+    po.filter = ds_flags.filter;
+    po.pcd_axes = pcd_axes;
+    po.model_name = model_path;
+    const std::vector<eval::PredictionOutcome> outcomes = eval::predictInputs(rec, eval::predictionInputs(inputs, rec, po));
+    int failed = 0;
+    for (const auto& o : outcomes) {
+      if (o.failed) {
+        std::cerr << "kdes_predict: skipped " << o.name << ": " << o.error << "\n";
+        ++failed;
+      } else if (json) {
+        std::cout << eval::predictionJson(o).dump() << "\n";
+      } else {
+        std::cout << o.name << " " << o.prediction.label << " " << std::fixed << std::setprecision(4) << o.prediction.score
+                  << "\n";
       }
-    } catch (const std::exception& e) {
-      err(e.what());
-      return app::kUsage;
     }
-  }
-
-  std::vector<Item> items;
-  auto addCloud = [&](const std::string& path) {
-    const std::string stem = fs::path(path).stem().string();
-    const geometry::Intrinsics K = rec->config().intrinsics;
-    items.push_back({stem,
-                     [path, pcd_axes, K, stem] {
-                       io::RGBDFrame f = loadCloudFrame(path, pcd_axes, K);
-                       if (auto id = io::parseFrameId(stem)) f.id = *id;
-                       return f;
-                     },
-                     io::parseFrameId(stem)});
-  };
-  for (const auto& in : inputs) {
-    std::error_code ec;
-    if (fs::is_directory(in, ec)) {
-      io::Dataset ds;
-      try {
-        ds = ds_flags.select(in);
-      } catch (const std::exception& e) {
-        // A folder of .pcd clouds (no frame files) is read cloud by cloud.
-        std::vector<std::string> clouds = pcdFiles(in);
-        if (clouds.empty() || ds_flags.any()) {
-          err(e.what());
-          return app::kInputError;
-        }
-        for (const auto& c : clouds) addCloud(c);
-        continue;
-      }
-      if (const std::string why = pipeline::missingColorReason(rec->types(), rec->config(), ds); !why.empty()) {
-        err(model_path + " needs colour: " + in + ": " + why);
-        return app::kInputError;
-      }
-      for (const auto& e : ds.entries()) {
-        const io::FramePaths p = e.paths;
-        items.push_back({e.id.name(), [p] { return io::loadFrame(p); }, e.id});
-      }
-    } else if (fs::path(in).extension() == ".pcd") {
-      addCloud(in);
-    } else {
-      std::string stem;
-      io::FrameFileKind kind;
-      bool full = false;
-      const std::string file = fs::path(in).filename().string();
-      if (!io::splitFrameFileName(file, stem, kind, full) || !io::parseFrameId(stem)) {
-        err(in + ": not a dataset folder, a frame file (<category>_<instance>_<video>_<frame>_depthcrop.png, ...) or a .pcd");
-        return app::kInputError;
-      }
-      const io::FramePaths p = io::FramePaths::forCrop(fs::path(in).parent_path().string(), stem);
-      items.push_back({stem, [p] { return io::loadFrame(p); }, io::parseFrameId(stem)});
+    if (evaluate && static_cast<std::size_t>(failed) < outcomes.size())
+      (json ? std::cerr : std::cout) << eval::accuracySummary(eval::predictionAccuracy(rec, outcomes));
+    if (failed) {
+      std::cerr << "kdes_predict: " << failed << " of " << outcomes.size() << " inputs failed\n";
+      return static_cast<std::size_t>(failed) == outcomes.size() ? app::kInputError : app::kPartialFailure;
     }
-  }
-
-  std::vector<pipeline::Prediction> preds(items.size());
-  std::vector<std::string> errors(items.size());
-#pragma omp parallel for schedule(dynamic, 1)
-  for (long i = 0; i < static_cast<long>(items.size()); ++i) {
-    try {
-      preds[i] = rec->predict(items[i].load());
-    } catch (const std::exception& e) {
-      errors[i] = e.what();
-    }
-  }
-  int failed = 0;
-  std::vector<std::string> truth, predicted;
-  for (std::size_t i = 0; i < items.size(); ++i) {
-    if (!errors[i].empty()) {
-      std::cerr << "kdes_predict: skipped " << items[i].name << ": " << errors[i] << "\n";
-      ++failed;
-      continue;
-    }
-    const auto& p = preds[i];
-    if (json) {
-      nlohmann::json j{{"frame", items[i].name}, {"label", p.label}, {"score", p.score}};
-      for (std::size_t k = 0; k < p.classes.size(); ++k) j["scores"][p.classes[k]] = p.scores[k];
-      std::cout << j.dump() << "\n";
-    } else {
-      std::cout << items[i].name << " " << p.label << " " << std::fixed << std::setprecision(4) << p.score << "\n";
-    }
-    if (evaluate && items[i].id) {
-      truth.push_back(rec->labelKind() == "instance" ? items[i].id->instanceName() : items[i].id->category);
-      predicted.push_back(p.label);
-    }
-  }
-  if (evaluate && static_cast<std::size_t>(failed) < items.size()) {
-    if (truth.empty()) {
-      err("--evaluate: no input frame has a parsable name to take its label from");
-      return app::kInputError;
-    }
-    std::vector<std::string> classes = rec->classifier().classes();
-    for (const auto& t : truth)
-      if (std::find(classes.begin(), classes.end(), t) == classes.end()) classes.push_back(t);
-    const eval::Confusion c = eval::confusion(classes, truth, predicted);
-    const auto pc = c.perClassAccuracy();
-    std::ostream& os = json ? std::cerr : std::cout;
-    os << "accuracy (" << rec->labelKind() << "): " << std::fixed << std::setprecision(1) << 100 * c.accuracy()
-       << " % of " << c.total() << " frames\n";
-    for (std::size_t k = 0; k < classes.size(); ++k)
-      if (std::isfinite(pc[k]))
-        os << "  " << std::left << std::setw(24) << classes[k] << std::right << std::setw(6) << 100 * pc[k] << " %  ("
-           << c.counts.row(static_cast<Eigen::Index>(k)).sum() << " frames"
-           << (k >= rec->classifier().classes().size() ? ", a class the model does not know" : "") << ")\n";
-  }
-  if (failed) {
-    std::cerr << "kdes_predict: " << failed << " of " << items.size() << " inputs failed\n";
-    return static_cast<std::size_t>(failed) == items.size() ? app::kInputError : app::kPartialFailure;
-  }
-  return app::kOk;
+    return app::kOk;
+  });
 }

@@ -19,6 +19,7 @@
 #include "kdes/io/atomic_file.h"
 #include "kdes/io/model_archive.h"
 #include "kdes/io/model_archive_writer.h"
+#include "kdes/pipeline/extractor.h"
 
 namespace kdes::pipeline {
 namespace fs = std::filesystem;
@@ -428,6 +429,96 @@ ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn
   sum.merged = true;
   sum.wrote_store = true;
   return sum;
+}
+
+nlohmann::json storedConfig(const std::vector<DescriptorType>& types, const PipelineConfig& config) {
+  return {{"descriptors", joinDescriptorNames(types)}, {"config", toJson(config)}};
+}
+
+StoreExtractionResult extractStore(const io::Dataset& dataset, PipelineConfig config,
+                                   const std::vector<DescriptorType>& types, const StoreExtractionOptions& options) {
+  static const std::set<std::string> stages{"all", "codebooks", "features", "parts", "merge"};
+  if (!stages.count(options.stage)) throw std::invalid_argument("unknown stage \"" + options.stage + "\"");
+  // Depth-only data asked for the (colour) default covariance set: the depth-only set, said;
+  // then whatever still needs colour that the data lacks is refused up front.
+  if (const std::string note = adaptCovarianceToDataset(config, types, dataset); !note.empty() && options.notice)
+    options.notice(note);
+  if (const std::string why = missingColorReason(types, config, dataset); !why.empty())
+    throw std::runtime_error(dataset.root() + ": " + why);
+  const std::string& out = options.features.output_dir;
+  const fs::path out_dir(out);
+  StoreExtractionResult result;
+  result.codebooks_path = (out_dir / "codebooks.h5").string();
+  const std::string& codebook_path = result.codebooks_path;
+  const nlohmann::json stored_config = storedConfig(types, config);
+  auto say = [&](const std::string& m) {
+    if (options.features.log) options.features.log(m);
+  };
+
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (!fs::is_directory(out_dir))
+    throw std::runtime_error(out + ": cannot create the output folder" + (ec ? ": " + ec.message() : ""));
+  LocalExtractor local(config, types);
+  Codebooks books;
+  // Codebooks made for other descriptors (a superset) serve if every descriptor asked for
+  // here has its codebook made with the same parameters (codebookMismatch).
+  auto codebooksMatch = [&](const io::ModelArchive& a) {
+    if (!a.contains("config"))
+      throw std::runtime_error(a.source() + ": not a codebook file of kdes_extract (no config entry)");
+    if (const std::string why = codebookMismatch(a.getJson("config"), types, config); !why.empty())
+      throw std::runtime_error(a.source() + ": the codebooks do not fit this run: " + why);
+  };
+  if (!options.codebooks_from.empty()) {
+    const fs::path from = fs::is_directory(options.codebooks_from) ? fs::path(options.codebooks_from) / "codebooks.h5"
+                                                                   : fs::path(options.codebooks_from);
+    io::ModelArchive a = io::ModelArchive::load(from.string());
+    codebooksMatch(a);
+    books = loadCodebooks(a, types, config);
+    if (fs::absolute(from) != fs::absolute(codebook_path)) a.save(codebook_path);
+    say("codebooks: taken from " + from.string());
+  } else if (fs::exists(codebook_path)) {
+    io::ModelArchive a = io::ModelArchive::load(codebook_path);
+    codebooksMatch(a);
+    books = loadCodebooks(a, types, config);
+    say("codebooks: reusing " + codebook_path);
+  } else if (options.stage == "features" || options.stage == "parts" || options.stage == "merge") {
+    throw std::runtime_error(codebook_path +
+                             ": no codebooks yet (run with --stage codebooks or all first, or pass --codebooks)");
+  } else {
+    CodebookOptions co;
+    co.threads = options.features.threads;
+    co.log = options.features.log;
+    books = learnCodebooks(dataset, local, co);
+    io::ModelArchive a;
+    a.putString("store/kind", "kdes-codebooks");
+    a.putJson("config", stored_config);
+    saveCodebooks(a, books);
+    a.save(codebook_path);
+    say("codebooks: saved " + codebook_path);
+  }
+  if (options.stage == "codebooks") return result;
+
+  const FeatureExtractor extractor(config, types, std::move(books));
+  ExtractionOptions eo = options.features;
+  eo.describe = options.stage != "merge";
+  eo.merge = options.stage != "parts";
+  eo.config = stored_config;
+  result.features_run = true;
+  result.summary = runExtraction(dataset, [&](const io::RGBDFrame& f) { return extractor(f); }, eo);
+  return result;
+}
+
+std::vector<std::string> exportLibsvmFiles(const std::string& store_path, const std::string& output_dir) {
+  std::vector<std::string> out;
+  const auto store = FeatureStore::load(store_path);
+  for (const auto& [name, m] : store.features)
+    for (bool inst : {false, true}) {
+      const std::string p = (fs::path(output_dir) / (name + (inst ? ".instance" : ".category") + ".libsvm")).string();
+      store.exportLibsvm(p, {name}, inst);
+      out.push_back(p);
+    }
+  return out;
 }
 
 }  // namespace kdes::pipeline

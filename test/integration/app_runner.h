@@ -1,13 +1,17 @@
 #pragma once
 // The integration tests' way of running a built app: runApp (fault_runner.h) with each
 // run's output in its own log file, where a hang (past the timeout) or a crash (a signal)
-// fails the test. A fixture holds one, declared after the folder it logs into:
+// fails the test; and reading what it wrote. A fixture holds one, declared after the folder it logs
+// into:
 //   kdes::test::TempDir tmp_;
 //   kdes::test::AppRunner run{tmp_.path()};
 //   ... const RunResult r = run("kdes_train", {...});
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -30,5 +34,19 @@ struct AppRunner {
     return r;
   }
 };
+
+/// The bytes of a file an app wrote ("" when it is missing).
+inline std::string readAll(const std::filesystem::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+/// The lines of an app's output or file.
+inline std::vector<std::string> lines(const std::string& s) {
+  std::vector<std::string> out;
+  std::istringstream in(s);
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
 
 }  // namespace kdes::test

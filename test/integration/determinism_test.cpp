@@ -30,17 +30,8 @@ using kdes::test::RunResult;
 
 namespace {
 
-std::string readAll(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
-}
-
-std::vector<std::string> lines(const std::string& s) {
-  std::vector<std::string> out;
-  std::istringstream in(s);
-  for (std::string l; std::getline(in, l);) out.push_back(l);
-  return out;
-}
+using kdes::test::lines;
+using kdes::test::readAll;
 
 /// Every regular file under `dir`, relative, sorted (temporaries are hidden and absent).
 std::set<std::string> listFiles(const fs::path& dir) {

@@ -1,6 +1,7 @@
 #pragma once
-// A resumable, shardable batch run that turns the frames of a dataset into a feature
-// store (what kdes_extract does after the codebooks exist).
+// A feature store from the frames of a dataset (what kdes_extract does): stage 1 takes,
+// reuses or learns the codebooks (extractStore); stage 2 is a resumable, shardable batch
+// run that pools every frame's local descriptors into the store (runExtraction).
 //
 // Output folder layout:
 //   <out>/parts/part-<first>-<count>.h5   completed batches (feature stores, atomic)
@@ -27,6 +28,8 @@
 #include <string>
 
 #include "kdes/io/dataset.h"
+#include "kdes/pipeline/config.h"
+#include "kdes/pipeline/descriptor_set.h"
 #include "kdes/pipeline/feature_store.h"
 
 namespace kdes::pipeline {
@@ -71,6 +74,47 @@ struct ExtractionSummary {
 /// output folder (unwritable, written with another configuration).
 ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn& features,
                                 const ExtractionOptions& options);
+
+/// kdes_extract's whole run: the codebooks, then the features (runExtraction).
+struct StoreExtractionOptions {
+  /// The feature stage: output_dir, threads, shards, batch size, fail_on_error, log,
+  /// progress_tty (describe, merge and config are set from `stage` and the run).
+  ExtractionOptions features;
+  /// Take the codebooks from this codebooks.h5 (or its folder; copied into output_dir)
+  /// instead of reusing output_dir's or learning them.
+  std::string codebooks_from;
+  /// "all" (both stages), "codebooks" (only stage 1), "features" (the codebooks must
+  /// exist), "parts" (features without the final merge), "merge" (only the merge).
+  std::string stage = "all";
+  std::function<void(const std::string&)> notice;  ///< a change made to the configuration, said
+};
+
+struct StoreExtractionResult {
+  std::string codebooks_path;  ///< <output_dir>/codebooks.h5
+  bool features_run = false;   ///< false: stage "codebooks" stopped after them
+  ExtractionSummary summary;   ///< of the feature stage (when features_run)
+};
+
+/// The configuration a store and its codebooks record: {"descriptors": "a,b", "config": {...}}.
+nlohmann::json storedConfig(const std::vector<DescriptorType>& types, const PipelineConfig& config);
+
+/// Adapts the covariance feature set to depth-only data (adaptCovarianceToDataset, said
+/// through options.notice) and refuses descriptors that need colour the data lacks
+/// (missingColorReason); creates output_dir, then the codebooks: from `codebooks_from`, else output_dir's
+/// codebooks.h5, else (stages all and codebooks) learned on `dataset` and saved there;
+/// codebooks made for other descriptors (a superset) serve when every descriptor of `types`
+/// has its codebook made with the same parameters (codebookMismatch). Then, unless stage
+/// is "codebooks", the features (runExtraction with a FeatureExtractor). Messages through
+/// options.features.log ("codebooks: reusing <path>"). Throws std::runtime_error for an
+/// output folder that cannot be created, codebooks that do not fit or are missing, and
+/// what runExtraction throws.
+StoreExtractionResult extractStore(const io::Dataset& dataset, PipelineConfig config,
+                                   const std::vector<DescriptorType>& types, const StoreExtractionOptions& options);
+
+/// Writes the raw store values of every descriptor as libsvm text, by category and by
+/// instance (<output_dir>/<descriptor>.category.libsvm, .instance.libsvm, and their
+/// .classes; kdes_extract --export libsvm); returns the .libsvm paths in that order.
+std::vector<std::string> exportLibsvmFiles(const std::string& store_path, const std::string& output_dir);
 
 /// Removes the text exports kdes_extract --export wrote beside an earlier store
 /// (<descriptor>.category.libsvm, <descriptor>.instance.libsvm and their .classes) from

@@ -1,0 +1,79 @@
+#pragma once
+// Recognising many inputs with a trained recogniser (what kdes_predict does): dataset
+// folders (filtered), single frame files, .pcd clouds and folders of them; every input
+// predicted in parallel, an input that fails recorded with its reason (not fatal); the
+// accuracy against the labels in the frames' names (kdes_predict --evaluate).
+//
+//   const auto inputs = eval::predictionInputs({"data/synthetic"}, rec, {});
+//   const auto outcomes = eval::predictInputs(rec, inputs);
+//   std::cout << eval::accuracySummary(eval::predictionAccuracy(rec, outcomes));
+//
+// Messages name the options as kdes_predict's flags do ("--pcd-axes dataset").
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "kdes/eval/metrics.h"
+#include "kdes/eval/option_error.h"
+#include "kdes/io/dataset.h"
+#include "kdes/io/frame_id.h"
+#include "kdes/pipeline/recognizer.h"
+
+namespace kdes::eval {
+
+struct PredictionInput {
+  std::string name;                     ///< the frame's id, or the .pcd file's stem
+  std::function<io::RGBDFrame()> load;  ///< reads the frame (throws when it cannot)
+  std::optional<io::FrameId> id;  ///< parsed from the name: the label --evaluate compares with
+};
+
+struct PredictionInputOptions {
+  io::DatasetFilter filter;       ///< applied to dataset folders (not to files named one by one)
+  std::string pcd_axes = "auto";  ///< "auto", "camera" or "dataset" (loadPcdFrame)
+  std::string model_name = "the model";  ///< names the recogniser in messages (its file)
+};
+
+/// The inputs, in the order given; a folder gives its selected frames in dataset order, or,
+/// when it holds no frame files and no filter restricts it, its .pcd clouds in natural
+/// order. Throws std::runtime_error (io::FrameError for a missing folder) when a folder
+/// selects nothing, when a folder lacks the colour images the model's descriptors need, or
+/// when a path is neither a folder, a frame file nor a .pcd.
+std::vector<PredictionInput> predictionInputs(const std::vector<std::string>& paths,
+                                              const pipeline::Recognizer& rec,
+                                              const PredictionInputOptions& options);
+
+/// Throws OptionError for a malformed list, std::runtime_error when the
+/// recogniser does not use exactly the descriptors of `list` (kdes_predict --descriptors).
+void requireDescriptors(const pipeline::Recognizer& rec, const std::string& list,
+                        const std::string& model_name);
+
+struct PredictionOutcome {
+  std::string name;
+  std::optional<io::FrameId> id;
+  bool failed = false;
+  std::string error;                ///< why, when failed
+  pipeline::Prediction prediction;  ///< when not failed
+};
+
+/// Loads and recognises every input, in parallel (OpenMP; outcomes in input order).
+std::vector<PredictionOutcome> predictInputs(const pipeline::Recognizer& rec,
+                                             const std::vector<PredictionInput>& inputs);
+
+/// One JSON line of kdes_predict --json: frame, label, score, scores per class.
+nlohmann::json predictionJson(const PredictionOutcome& outcome);
+
+struct PredictionAccuracy {
+  std::string label_kind;  ///< "category" or "instance"
+  Confusion confusion;     ///< the model's classes first, then the unknown true labels
+  std::size_t model_classes = 0;
+};
+/// The confusion of the successful outcomes whose name parses, against the recogniser's
+/// label kind. Throws std::invalid_argument when no such outcome exists.
+PredictionAccuracy predictionAccuracy(const pipeline::Recognizer& rec,
+                                      const std::vector<PredictionOutcome>& outcomes);
+/// What kdes_predict --evaluate prints: the accuracy, then per class with frames.
+std::string accuracySummary(const PredictionAccuracy& accuracy);
+
+}  // namespace kdes::eval

@@ -1,0 +1,26 @@
+#pragma once
+// A .pcd point-cloud file as a frame (geometry::frameFromCloud), for recognising clouds
+// from PCL pipelines and the RGB-D Object Dataset's own PCD files.
+//
+// Axes: "camera" (X right, Y down, Z forward), "dataset" (the RGB-D Object Dataset's PCDs:
+// x right, y forward, z up) or "auto": the depth axis is whichever of y and z has the
+// larger median (in a 640 x 480 view with f = 570 px a lateral offset is at most 0.56 of
+// the depth, so the depth axis always has the larger median).
+#include <string>
+#include <vector>
+
+#include "kdes/geometry/intrinsics.h"
+#include "kdes/io/rgbd_frame.h"
+
+namespace kdes::eval {
+
+/// Reads `path` and projects it with `K`. Throws io::FrameError for a missing, unreadable
+/// or empty file, std::runtime_error when the cloud does not project (naming the axes it
+/// was read with and the --pcd-axes value of the other convention).
+io::RGBDFrame loadPcdFrame(const std::string& path, const std::string& axes,
+                           const geometry::Intrinsics& K);
+
+/// The .pcd files under `dir` (recursively, following symlinked folders), in natural order.
+std::vector<std::string> pcdFilesUnder(const std::string& dir);
+
+}  // namespace kdes::eval

@@ -1,0 +1,102 @@
+#pragma once
+// What kdes_train does with a feature store, as library calls (C++ and Python users get the
+// numbers and the model file the CLI gives): open the store of a kdes_extract run and read
+// only the chosen descriptors, make the classifier settings (the store's power transform,
+// the block weights), evaluate under a protocol, and train and save a recogniser on every
+// frame.
+//
+//   eval::StoreTrainingOptions o;
+//   o.features = "out/features";
+//   o.protocol = "category";
+//   eval::StoreTraining run = eval::openStoreTraining(o);
+//   const eval::EvaluationReport rep = eval::evaluateStore(run);   // kdes_train --protocol
+//   eval::writeMetricsJson(rep, "metrics.json");                  // --json
+//   if (!run.model_path.empty()) eval::trainStoreModel(run);        // --save-model
+//
+// Messages name the options as kdes_train's flags do ("--block-weights: ...").
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "kdes/eval/evaluation.h"
+#include "kdes/eval/option_error.h"
+#include "kdes/pipeline/classifier.h"
+#include "kdes/pipeline/feature_store.h"
+#include "kdes/pipeline/recognizer.h"
+
+namespace kdes::eval {
+
+struct StoreTrainingOptions {
+  std::string features;  ///< kdes_extract's output folder, or its features.h5
+  /// Names or groups, comma-separated (pipeline::parseDescriptorList); empty: every
+  /// descriptor of the store. Used in the canonical order (depth descriptors first).
+  std::string descriptors;
+  std::string protocol;  ///< a Protocol name or "greedy"; empty: no evaluation
+  /// "category" or "instance": what a model predicts and greedy's base; empty: the
+  /// protocol's label (category without a protocol, and for greedy).
+  std::string label;
+  bool combine = false;    ///< also the concatenation of the chosen descriptors
+  int trials = 10;         ///< splits of instance-acf / category / category-subsampled
+  int max_categories = 0;  ///< category-subsampled: largest number of categories (0 = all)
+  int only_split = 0;      ///< 1-based: only this split (EvaluationOptions::only_split)
+  bool train_cv = false;   ///< EvaluationOptions::train_cv
+  std::uint64_t seed = 1;  ///< the splits' and the SVMs' seed
+  int threads = 0;         ///< 0 = all cores
+  /// block_normalization, combination, linear.implementation, ...; the run sets its seed,
+  /// threads, power (the store's) and block weights.
+  pipeline::ClassifierParams classifier;
+  /// "NAME=W,..." (after the block normalisation; unlisted blocks 1), "auto" (chosen by
+  /// cross-validation on the training frames) or empty (1 each).
+  std::string block_weights;
+  std::string
+      block_weight_grid;  ///< with "auto": the candidates, "0.5,1,2"; empty: the classifier's
+  /// Where trainStoreModel saves the recogniser; empty: nowhere with a protocol (no model is
+  /// trained), <features folder>/model.h5 without one.
+  std::string model_path;
+  std::function<void(const std::string&)> log;  ///< evaluation progress
+  std::function<void(const std::string&)>
+      notice;  ///< what a model's training chose (weights, combination)
+};
+
+/// A store opened for training: what openStoreTraining read and settled.
+struct StoreTraining {
+  StoreTrainingOptions options;
+  std::string store_path;                 ///< features.h5
+  std::string codebooks_path;             ///< codebooks.h5 beside it
+  std::vector<std::string> descriptors;   ///< the chosen ones, canonical order
+  pipeline::FeatureStore store;           ///< with only the chosen descriptors' matrices
+  pipeline::ClassifierParams classifier;  ///< as evaluateStore and trainStoreModel use it
+  std::string model_path;                 ///< where trainStoreModel saves ("" : no model)
+};
+
+/// Opens the store (archive, frames, failures and configuration checked before the options
+/// are checked against it), then reads only the chosen descriptors' matrices. Throws
+/// OptionError for a malformed descriptor list or block weights, std::exception (naming the
+/// file) for a missing or unreadable store, a descriptor it lacks, or no configuration.
+StoreTraining openStoreTraining(const StoreTrainingOptions& options);
+/// The same from a store already in memory (it must hold the chosen descriptors; the others
+/// are dropped); `store_path` names it in messages and the model's record.
+StoreTraining storeTraining(pipeline::FeatureStore store, const std::string& store_path,
+                            const StoreTrainingOptions& options);
+
+/// Trains and tests under options.protocol (eval::evaluate). When no model is to be
+/// trained afterwards (run.model_path empty) the store's features are consumed
+/// (evaluate(FeatureStore&&): the same numbers in half the memory).
+EvaluationReport evaluateStore(StoreTraining& run);
+
+struct TrainedModel {
+  pipeline::Recognizer recognizer;
+  std::string label;       ///< "category" or "instance"
+  std::size_t frames = 0;  ///< training frames
+  std::string path;        ///< where it was saved ("" : not saved)
+};
+/// A recogniser on every frame (eval::trainRecognizer; the store's features are moved out),
+/// saved to run.model_path when that is set. Its training record holds the store's
+/// absolute path, the kdes version and the protocol it was evaluated with.
+TrainedModel trainStoreModel(StoreTraining& run);
+
+/// The metrics JSON kdes_train --json writes (toJson, two-space indent), written atomically.
+void writeMetricsJson(const EvaluationReport& report, const std::string& path);
+
+}  // namespace kdes::eval

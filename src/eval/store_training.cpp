@@ -1,0 +1,174 @@
+#include "kdes/eval/store_training.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <utility>
+
+#include "kdes/eval/training.h"
+#include "kdes/io/atomic_file.h"
+#include "kdes/pipeline/config.h"
+#include "kdes/pipeline/descriptor_set.h"
+#include "kdes/version.h"
+
+namespace fs = std::filesystem;
+
+namespace kdes::eval {
+namespace {
+
+/// The chosen descriptors in canonical order, checked against what the store holds.
+std::vector<std::string> chooseDescriptors(const std::string& list,
+                                           const std::vector<std::string>& stored,
+                                           const nlohmann::json& store_config,
+                                           const std::string& store_path) {
+  std::vector<std::string> chosen;
+  try {
+    if (!list.empty())
+      for (auto t : pipeline::parseDescriptorList(list))
+        chosen.push_back(pipeline::descriptorName(t));
+  } catch (const std::exception& e) {
+    throw OptionError(e.what());
+  }
+  for (const auto& d : chosen)
+    if (std::find(stored.begin(), stored.end(), d) == stored.end())
+      throw std::invalid_argument(store_path + " has no " + d + " features (extracted: " +
+                                  store_config.value("descriptors", "?") + ")");
+  if (chosen.empty()) chosen = stored;
+  try {  // canonical order (depth descriptors first), as in the papers' tables
+    return pipeline::canonicalDescriptorNames(chosen);
+  } catch (const std::exception& e) {
+    // Only the store's own names can fail here (the option's were parsed above).
+    throw std::invalid_argument(
+        store_path + ": its features are not all descriptors this kdes knows (" + e.what() + ")");
+  }
+}
+
+/// The classifier settings of the run: the options' block weights, seed and threads, the
+/// store's power transform.
+pipeline::ClassifierParams classifierFor(const StoreTrainingOptions& o,
+                                         const std::vector<std::string>& chosen,
+                                         const pipeline::FeatureStore& store,
+                                         const std::string& store_path) {
+  pipeline::ClassifierParams cp = o.classifier;
+  if (o.block_weights == "auto") {
+    cp.auto_block_weights = true;
+    if (!o.block_weight_grid.empty()) {
+      try {
+        cp.block_weight_grid = pipeline::parseBlockWeightGrid(o.block_weight_grid);
+      } catch (const std::exception& e) {
+        throw OptionError(std::string("--block-weight-grid: ") + e.what());
+      }
+    }
+  } else if (!o.block_weights.empty()) {
+    try {
+      cp.block_weights = pipeline::parseBlockWeights(o.block_weights, chosen);
+    } catch (const std::exception& e) {
+      throw OptionError(std::string("--block-weights: ") + e.what());
+    }
+  }
+  cp.seed = o.seed;
+  cp.threads = o.threads;
+  cp.linear.rand_seed = static_cast<unsigned>(o.seed);
+  if (!store.config.contains("config"))
+    throw std::runtime_error(store_path + ": the store records no configuration");
+  cp.power = pipeline::configFromJson(store.config.at("config")).power;
+  return cp;
+}
+
+StoreTraining settle(pipeline::FeatureStore store, const std::string& store_path,
+                     std::vector<std::string> chosen, const StoreTrainingOptions& o) {
+  StoreTraining run;
+  run.classifier = classifierFor(o, chosen, store, store_path);
+  run.options = o;
+  run.store_path = store_path;
+  run.codebooks_path = (fs::path(store_path).parent_path() / "codebooks.h5").string();
+  run.descriptors = std::move(chosen);
+  run.store = std::move(store);
+  run.model_path = o.model_path;
+  if (o.protocol.empty() && run.model_path.empty())
+    run.model_path = (fs::path(store_path).parent_path() / "model.h5").string();
+  return run;
+}
+
+}  // namespace
+
+StoreTraining openStoreTraining(const StoreTrainingOptions& options) {
+  const fs::path dir(options.features);
+  const fs::path store_path = fs::is_directory(dir) ? dir / "features.h5" : dir;
+  if (!fs::exists(store_path))
+    throw std::runtime_error(
+        store_path.string() +
+        ": no feature store (run kdes_extract first; an unfinished sharded run has none yet)");
+  // The store is opened (archive, frames, failures, config checked) before the options are
+  // checked against it; only the chosen descriptors' matrices are then read.
+  std::vector<std::string> chosen;
+  pipeline::FeatureStore store;
+  {
+    const pipeline::FeatureStoreReader reader(store_path.string());
+    chosen = chooseDescriptors(options.descriptors, reader.descriptors(), reader.metadata().config,
+                               store_path.string());
+    store =
+        reader.load(chosen);  // every run (protocols, greedy, --combine, the model) uses only these
+  }
+  return settle(std::move(store), store_path.string(), std::move(chosen), options);
+}
+
+StoreTraining storeTraining(pipeline::FeatureStore store, const std::string& store_path,
+                            const StoreTrainingOptions& options) {
+  std::vector<std::string> stored;
+  for (const auto& [name, m] : store.features) stored.push_back(name);
+  std::vector<std::string> chosen =
+      chooseDescriptors(options.descriptors, stored, store.config, store_path);
+  for (const auto& name : stored)
+    if (std::find(chosen.begin(), chosen.end(), name) == chosen.end()) store.features.erase(name);
+  return settle(std::move(store), store_path, std::move(chosen), options);
+}
+
+EvaluationReport evaluateStore(StoreTraining& run) {
+  const StoreTrainingOptions& o = run.options;
+  EvaluationOptions eo;
+  eo.protocol = o.protocol;
+  eo.label = parseLabelKind(o.label.empty() ? "category" : o.label);
+  eo.splits.trials = o.trials;
+  eo.splits.seed = o.seed;
+  eo.splits.max_categories = o.max_categories;
+  eo.descriptors = run.descriptors;
+  eo.combine = o.combine;
+  eo.classifier = run.classifier;
+  eo.train_cv = o.train_cv;
+  eo.only_split = o.only_split;
+  eo.log = o.log;
+  // Without a model to train afterwards the store's features may be consumed: the
+  // combination then trains on one design matrix built in their place (half the memory).
+  return run.model_path.empty() ? evaluate(std::move(run.store), eo) : evaluate(run.store, eo);
+}
+
+TrainedModel trainStoreModel(StoreTraining& run) {
+  const StoreTrainingOptions& o = run.options;
+  std::string label = o.label;
+  if (label.empty())
+    label = o.protocol.empty()
+                ? "category"
+                : labelKindName(protocolLabel(o.protocol == "greedy" ? Protocol::Category
+                                                                     : parseProtocol(o.protocol)));
+  if (run.descriptors.size() > 1 && !o.combine && o.notice)
+    o.notice("several descriptors chosen; the saved model combines them (" +
+             std::to_string(run.descriptors.size()) + " blocks)");
+  TrainOptions to;
+  to.label = parseLabelKind(label);
+  to.descriptors = run.descriptors;
+  to.classifier = run.classifier;
+  to.record = {{"features", fs::absolute(run.store_path).string()},
+               {"kdes_version", std::string("kdes ") + KDES_VERSION_STRING}};
+  if (!o.protocol.empty()) to.record["evaluated_with"] = o.protocol;
+  to.log = o.notice;
+  TrainedModel out{trainRecognizer(run.store, run.codebooks_path, to), label, run.store.size(),
+                   run.model_path};
+  if (!out.path.empty()) out.recognizer.save(out.path);
+  return out;
+}
+
+void writeMetricsJson(const EvaluationReport& report, const std::string& path) {
+  io::writeFileAtomically(path, toJson(report).dump(2) + "\n");
+}
+
+}  // namespace kdes::eval
