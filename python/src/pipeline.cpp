@@ -1,17 +1,21 @@
 // The kdes Python module, pipeline side: FeatureExtractor (codebooks.h5 -> object-level
 // features of a frame), Recognizer (a model file), FeatureStore (features.h5 as NumPy
-// arrays, no copy) and train() (eval::evaluate for a protocol, eval::trainRecognizer for
-// a model).
+// arrays, no copy), and the tools' runs: extract() (kdes_extract: pipeline::extractStore),
+// train() (kdes_train: eval/store_training.h), predict_inputs() (kdes_predict:
+// eval/batch_prediction.h).
 #include <filesystem>
+#include <optional>
 
 #include "common.h"
+#include "kdes/eval/batch_prediction.h"
 #include "kdes/eval/evaluation.h"
-#include "kdes/eval/training.h"
+#include "kdes/eval/frame_selection.h"
+#include "kdes/eval/store_training.h"
 #include "kdes/io/model_archive.h"
 #include "kdes/pipeline/extractor.h"
 #include "kdes/pipeline/feature_store.h"
 #include "kdes/pipeline/recognizer.h"
-#include "kdes/version.h"
+#include "kdes/pipeline/store_extraction.h"
 
 namespace kdes::python {
 namespace {
@@ -28,12 +32,18 @@ py::dict featureDict(std::map<std::string, Eigen::VectorXf>&& feats) {
   return out;
 }
 
-std::vector<pipeline::DescriptorType> typesArg(const py::object& descriptors, const std::string& fallback) {
-  if (descriptors.is_none()) return pipeline::parseDescriptorList(fallback);
-  if (py::isinstance<py::str>(descriptors)) return pipeline::parseDescriptorList(descriptors.cast<std::string>());
+
+/// Descriptor names (a list or a comma-separated string) as one comma-separated list.
+std::string descriptorListArg(const py::object& descriptors) {
+  if (descriptors.is_none()) return {};
+  if (py::isinstance<py::str>(descriptors)) return descriptors.cast<std::string>();
   std::string list;
   for (const auto& d : descriptors.cast<std::vector<std::string>>()) list += (list.empty() ? "" : ",") + d;
-  return pipeline::parseDescriptorList(list);
+  return list;
+}
+
+std::vector<pipeline::DescriptorType> typesArg(const py::object& descriptors, const std::string& fallback) {
+  return pipeline::parseDescriptorList(descriptors.is_none() ? fallback : descriptorListArg(descriptors));
 }
 
 std::vector<std::string> namesArg(const py::object& descriptors) {
@@ -218,67 +228,156 @@ void bindPipeline(py::module_& m) {
   m.def(
       "train",
       [](const py::object& store, const py::object& protocol, const py::object& descriptors, bool combine, int trials,
-         std::uint64_t seed, const std::string& label, const py::object& save_model) -> py::object {
-        namespace fs = std::filesystem;
-        std::shared_ptr<pipeline::FeatureStore> s;
-        std::string file;
+         std::uint64_t seed, const std::string& label, const py::object& save_model, const std::string& block_weights,
+         const std::string& block_weight_grid, const std::string& block_normalization, const std::string& combination,
+         int only_trial, bool train_cv, int max_categories) -> py::object {
+        // kdes_train's calls (eval/store_training.h) with its defaults.
+        eval::StoreTrainingOptions o;
+        o.descriptors = descriptorListArg(descriptors);
+        o.protocol = protocol.is_none() ? std::string() : protocol.cast<std::string>();
+        o.label = label;
+        o.combine = combine;
+        o.trials = trials;
+        o.seed = seed;
+        o.block_weights = block_weights;
+        o.block_weight_grid = block_weight_grid;
+        o.classifier.block_normalization = block_normalization;
+        o.classifier.combination = combination;
+        o.only_split = only_trial;
+        o.train_cv = train_cv;
+        o.max_categories = max_categories;
+        std::optional<eval::StoreTraining> run;
         if (py::isinstance<PyStore>(store)) {
-          s = store.cast<PyStore&>().s;
-          file = store.cast<PyStore&>().path;
-        } else {
-          const std::string p = store.cast<std::string>();
-          file = fs::is_directory(p) ? (fs::path(p) / "features.h5").string() : p;
+          // The calls move the features out: a copy, so the arrays of a FeatureStore object stay valid.
+          const PyStore& st = store.cast<PyStore&>();
           py::gil_scoped_release release;
-          s = std::make_shared<pipeline::FeatureStore>(pipeline::FeatureStore::load(file, namesArg(descriptors)));
+          run.emplace(eval::storeTraining(*st.s, st.path, o));
+        } else {
+          o.features = store.cast<std::string>();
+          py::gil_scoped_release release;
+          run.emplace(eval::openStoreTraining(o));
         }
-        // kdes_train's classifier settings (its defaults: l2 block normalisation, the seed).
-        pipeline::ClassifierParams cp;
-        cp.block_normalization = "l2";
-        cp.seed = seed;
-        cp.linear.rand_seed = static_cast<unsigned>(seed);
-        if (s->config.contains("config")) cp.power = pipeline::configFromJson(s->config.at("config")).power;
-        if (protocol.is_none()) {
-          // A model on every frame (kdes_train --save-model): eval::trainRecognizer, with
-          // the codebooks.h5 beside the store. It moves the features out: a copy of the
-          // store, so the arrays of a FeatureStore object stay valid.
-          eval::TrainOptions to;
-          to.label = eval::parseLabelKind(label.empty() ? "category" : label);
-          to.descriptors = namesArg(descriptors);
-          to.classifier = cp;
-          to.record = {{"features", fs::absolute(file).string()}, {"kdes_version", std::string("kdes ") + KDES_VERSION_STRING}};
-          const std::string books = (fs::path(file).parent_path() / "codebooks.h5").string();
-          const std::string model_path = save_model.is_none() ? std::string() : save_model.cast<std::string>();
-          std::shared_ptr<pipeline::Recognizer> rec;
+        // A model only where save_model says (kdes_train saves one beside the store by default).
+        run->model_path = save_model.is_none() ? std::string() : save_model.cast<std::string>();
+        if (!o.protocol.empty()) {
+          nlohmann::json j;
           {
             py::gil_scoped_release release;
-            pipeline::FeatureStore copy = *s;
-            rec = std::make_shared<pipeline::Recognizer>(eval::trainRecognizer(copy, books, to));
-            if (!model_path.empty()) rec->save(model_path);
+            j = eval::toJson(eval::evaluateStore(*run));
           }
-          return py::cast(rec);
+          return fromJson(j);
         }
-        eval::EvaluationOptions o;
-        o.protocol = protocol.cast<std::string>();
-        o.descriptors = namesArg(descriptors);
-        o.combine = combine;
-        o.splits.trials = trials;
-        o.splits.seed = seed;
-        o.classifier = cp;
-        if (!label.empty()) o.label = eval::parseLabelKind(label);
-        nlohmann::json j;
+        std::shared_ptr<pipeline::Recognizer> rec;
         {
           py::gil_scoped_release release;
-          j = eval::toJson(eval::evaluate(*s, o));
+          rec = std::make_shared<pipeline::Recognizer>(eval::trainStoreModel(*run).recognizer);
         }
-        return fromJson(j);
+        return py::cast(rec);
       },
       py::arg("store"), py::arg("protocol") = "instance-lso", py::arg("descriptors") = py::none(),
       py::arg("combine") = false, py::arg("trials") = 10, py::arg("seed") = 1, py::arg("label") = "",
-      py::arg("save_model") = py::none(),
-      "protocol: trains and tests under it (eval::evaluate, kdes_train --protocol) and returns the metrics dict "
-      "(kdes_train --json). protocol=None: trains a Recognizer on every frame (eval::trainRecognizer, kdes_train "
-      "--save-model; codebooks.h5 beside the store), saved to save_model when given. store: a FeatureStore or the "
-      "path of features.h5 (or its folder).");
+      py::arg("save_model") = py::none(), py::arg("block_weights") = "", py::arg("block_weight_grid") = "",
+      py::arg("block_normalization") = "l2", py::arg("combination") = "concatenation", py::arg("only_trial") = 0,
+      py::arg("train_cv") = false, py::arg("max_categories") = 0,
+      "protocol: trains and tests under it (kdes_train --protocol; eval::evaluateStore) and returns the metrics dict "
+      "(kdes_train --json). protocol=None: trains a Recognizer on every frame (kdes_train --save-model; "
+      "eval::trainStoreModel, codebooks.h5 beside the store), saved to save_model when given. store: a FeatureStore "
+      "or the path of features.h5 (or its folder). The other arguments are kdes_train's flags (block_weights='auto' "
+      "or 'size=2,spin=0.5', ...).");
+
+  m.def(
+      "predict_inputs",
+      [](const std::shared_ptr<pipeline::Recognizer>& rec, const std::vector<std::string>& inputs,
+         const std::vector<std::string>& categories, const std::vector<std::string>& instances,
+         const std::vector<int>& videos, int subsample, const std::string& pcd_axes, bool evaluate) {
+        eval::PredictionInputOptions po;
+        po.filter.categories = categories;
+        po.filter.instances = instances;
+        po.filter.videos = videos;
+        po.filter.subsample = subsample;
+        po.pcd_axes = pcd_axes;
+        std::vector<eval::PredictionOutcome> outcomes;
+        std::optional<eval::PredictionAccuracy> acc;
+        {
+          py::gil_scoped_release release;
+          outcomes = eval::predictInputs(*rec, eval::predictionInputs(inputs, *rec, po));
+          if (evaluate) acc = eval::predictionAccuracy(*rec, outcomes);
+        }
+        py::list predictions;
+        py::dict failed;
+        for (const auto& o : outcomes)
+          if (o.failed)
+            failed[py::str(o.name)] = o.error;
+          else
+            predictions.append(fromJson(eval::predictionJson(o)));
+        py::dict out;
+        out["predictions"] = predictions;
+        out["failed"] = failed;
+        if (acc) {
+          out["accuracy"] = acc->confusion.accuracy();
+          out["summary"] = eval::accuracySummary(*acc);
+        }
+        return out;
+      },
+      py::arg("model"), py::arg("inputs"), py::arg("category") = std::vector<std::string>{},
+      py::arg("instance") = std::vector<std::string>{}, py::arg("video") = std::vector<int>{}, py::arg("subsample") = 1,
+      py::arg("pcd_axes") = "auto", py::arg("evaluate") = false,
+      "What kdes_predict does (eval/batch_prediction.h): inputs are dataset folders (filtered by category, instance, "
+      "video, subsample), frame files or .pcd clouds. Returns {'predictions': [kdes_predict --json lines as dicts], "
+      "'failed': {input: reason}} and with evaluate=True 'accuracy' (0..1) and 'summary' (what --evaluate prints).");
+
+  m.def(
+      "extract",
+      [](const std::string& dataset, const std::string& output, const py::object& descriptors, const py::object& config,
+         const std::vector<std::string>& categories, const std::vector<std::string>& instances,
+         const std::vector<int>& videos, int subsample, const std::string& stage, const std::string& codebooks,
+         const std::string& shard, int threads, int batch, bool fail_on_error) {
+        io::DatasetFilter filter;
+        filter.categories = categories;
+        filter.instances = instances;
+        filter.videos = videos;
+        filter.subsample = subsample;
+        const auto types = typesArg(descriptors, "depth");
+        pipeline::PipelineConfig cfg;
+        if (py::isinstance<py::str>(config))
+          cfg = pipeline::loadConfigFile(config.cast<std::string>());
+        else if (!config.is_none())
+          cfg = pipeline::configFromJson(toJson(config));
+        pipeline::StoreExtractionOptions so;
+        so.stage = stage;
+        so.codebooks_from = codebooks;
+        so.features.output_dir = output;
+        so.features.threads = threads;
+        so.features.batch_size = batch;
+        so.features.fail_on_error = fail_on_error;
+        if (!shard.empty()) pipeline::parseShard(shard, so.features.shard_index, so.features.shard_count);
+        pipeline::StoreExtractionResult r;
+        {
+          py::gil_scoped_release release;
+          r = pipeline::extractStore(eval::selectFrames(dataset, filter), cfg, types, so);
+        }
+        py::dict out;
+        out["codebooks"] = r.codebooks_path;
+        if (r.features_run) {
+          const auto& s = r.summary;
+          out["store"] = s.merged ? py::cast(s.store_path) : py::none();
+          out["computed"] = s.computed;
+          out["failed"] = s.failed;
+          out["already_done"] = s.already_done;
+          out["failed_total"] = s.failed_total;
+          out["total"] = s.total;
+          out["merged"] = s.merged;
+        }
+        return out;
+      },
+      py::arg("dataset"), py::arg("output"), py::arg("descriptors") = "depth", py::arg("config") = py::none(),
+      py::arg("category") = std::vector<std::string>{}, py::arg("instance") = std::vector<std::string>{},
+      py::arg("video") = std::vector<int>{}, py::arg("subsample") = 1, py::arg("stage") = "all",
+      py::arg("codebooks") = "", py::arg("shard") = "", py::arg("threads") = 0, py::arg("batch") = 32,
+      py::arg("fail_on_error") = false,
+      "What kdes_extract does (pipeline::extractStore): codebooks then features into output (features.h5, "
+      "codebooks.h5, parts/). config: a JSON/YAML file or a dict of parameters. Returns the run's summary "
+      "(store: the features.h5 path once merged).");
 }
 
 }  // namespace kdes::python

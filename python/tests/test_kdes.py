@@ -167,6 +167,47 @@ def test_train_a_model_equals_kdes_train_save_model(trained, tmp_path):
     assert store.features["size"].shape[0] == len(store)
 
 
+def test_train_options_are_kdes_trains(trained, tmp_path):
+    # kdes_train's flags as arguments: the same metrics (but the wall time) ...
+    cli_json = tmp_path / "weights.json"
+    run(app("kdes_train"), trained, "--protocol", "instance-lso", "--combine", "--block-weights", "size=2",
+        "--json", cli_json)
+    metrics = kdes.train(str(trained), protocol="instance-lso", combine=True, block_weights="size=2")
+    cli = json.loads(cli_json.read_text())
+    metrics.pop("seconds"), cli.pop("seconds")
+    assert metrics == cli
+    # ... and its messages for malformed values.
+    with pytest.raises(ValueError, match="--block-weights: "):
+        kdes.train(str(trained), protocol="instance-lso", block_weights="no-such=2")
+
+
+def test_predict_inputs_equals_kdes_predict(trained):
+    model = kdes.Recognizer.load(str(trained / "model.h5"))
+    args = ("--model", trained / "model.h5", SYNTHETIC, "--instance", "box_1,mug_2", "--subsample", "9")
+    lines = run(app("kdes_predict"), *args, "--json").splitlines()
+    r = kdes.predict_inputs(model, [str(SYNTHETIC)], instance=["box_1", "mug_2"], subsample=9, evaluate=True)
+    assert r["failed"] == {}
+    assert r["predictions"] == [json.loads(line) for line in lines]
+    # --evaluate prints the per-frame lines, then the summary the library makes.
+    assert run(app("kdes_predict"), *args, "--evaluate").endswith(r["summary"])
+    assert 0 <= r["accuracy"] <= 1
+    with pytest.raises(RuntimeError, match="no frame matches --instance box_9"):
+        kdes.predict_inputs(model, [str(SYNTHETIC)], instance=["box_9"])
+
+
+def test_extract_equals_kdes_extract(trained, tmp_path):
+    out = tmp_path / "x"
+    r = kdes.extract(str(SYNTHETIC), str(out), descriptors="depth-gradient,size", config=str(trained / "config.json"),
+                     instance=["box_1", "mug_2"], subsample=2, threads=2)
+    assert r["merged"] and r["store"] == str(out / "features.h5") and r["failed_total"] == 0
+    for f in ("features.h5", "codebooks.h5"):
+        assert (out / f).read_bytes() == (trained / f).read_bytes(), f
+    # A second run reuses the codebooks and every part.
+    again = kdes.extract(str(SYNTHETIC), str(out), descriptors="depth-gradient,size",
+                         config=str(trained / "config.json"), instance=["box_1", "mug_2"], subsample=2)
+    assert again["computed"] == 0 and again["already_done"] == r["computed"]
+
+
 def test_long_calls_release_the_gil():
     f = kdes.load_frame(str(FRAME))
     cloud = np.ascontiguousarray(np.tile(kdes.back_project(f), (3, 3, 1)))
