@@ -8,7 +8,7 @@
 
 #include "kdes/eval/frame_selection.h"
 #include "kdes/eval/option_error.h"
-#include "kdes/io/dataset.h"
+#include "kdes/frames/dataset.h"
 #include "kdes/version.h"
 
 namespace kdes::app {
@@ -47,7 +47,7 @@ inline int parse(CLI::App& app, int argc, char** argv) {
 /// takes exactly one argument, so "--instance apple_1 DATASET_DIR" leaves the folder
 /// positional.
 struct DatasetFlags {
-  kdes::io::DatasetFilter filter;
+  kdes::frames::DatasetFilter filter;
   void add(CLI::App& app) {
     app.add_option("--subsample", filter.subsample, "keep every K-th frame of each video (the papers use 5)")
         ->check(CLI::PositiveNumber);
@@ -60,7 +60,7 @@ struct DatasetFlags {
     app.add_option("--video", filter.videos, "only these videos (1, 2, 4)")->delimiter(',')->allow_extra_args(false);
   }
   /// The selected frames of `root` (eval::selectFrames; its errors name these options).
-  kdes::io::Dataset select(const std::string& root,
+  kdes::frames::Dataset select(const std::string& root,
                            const std::function<void(const std::string&)>& malformed = {}) const {
     return kdes::eval::selectFrames(root, filter, malformed);
   }

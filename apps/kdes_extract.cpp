@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
     err(e.what());
     return app::kUsage;
   }
-  io::Dataset dataset;
+  frames::Dataset dataset;
   try {
     if (!config_file.empty()) config = pipeline::loadConfigFile(config_file);
     dataset = ds_flags.select(root, [](const std::string& m) { std::cerr << "kdes_extract: warning: not a frame file: " << m << "\n"; });

@@ -20,7 +20,7 @@
 namespace kdes::python {
 namespace {
 
-using Frame = io::RGBDFrame;
+using Frame = frames::RGBDFrame;
 
 /// Object-level vectors by descriptor name -> {name: (D,) float32 array owning its data}.
 py::dict featureDict(std::map<std::string, Eigen::VectorXf>&& feats) {
@@ -332,7 +332,7 @@ void bindPipeline(py::module_& m) {
          const std::vector<std::string>& categories, const std::vector<std::string>& instances,
          const std::vector<int>& videos, int subsample, const std::string& stage, const std::string& codebooks,
          const std::string& shard, int threads, int batch, bool fail_on_error) {
-        io::DatasetFilter filter;
+        frames::DatasetFilter filter;
         filter.categories = categories;
         filter.instances = instances;
         filter.videos = videos;

@@ -25,16 +25,16 @@ std::vector<PredictionInput> predictionInputs(const std::vector<std::string>& pa
     const geometry::Intrinsics K = rec.config().intrinsics;
     items.push_back({stem,
                      [path, axes = options.pcd_axes, K, stem] {
-                       io::RGBDFrame f = loadPcdFrame(path, axes, K);
-                       if (auto id = io::parseFrameId(stem)) f.id = *id;
+                       frames::RGBDFrame f = loadPcdFrame(path, axes, K);
+                       if (auto id = frames::parseFrameId(stem)) f.id = *id;
                        return f;
                      },
-                     io::parseFrameId(stem)});
+                     frames::parseFrameId(stem)});
   };
   for (const auto& in : paths) {
     std::error_code ec;
     if (fs::is_directory(in, ec)) {
-      io::Dataset ds;
+      frames::Dataset ds;
       try {
         ds = selectFrames(in, options.filter);
       } catch (const std::exception&) {
@@ -48,23 +48,23 @@ std::vector<PredictionInput> predictionInputs(const std::vector<std::string>& pa
           !why.empty())
         throw std::runtime_error(options.model_name + " needs colour: " + in + ": " + why);
       for (const auto& e : ds.entries()) {
-        const io::FramePaths p = e.paths;
-        items.push_back({e.id.name(), [p] { return io::loadFrame(p); }, e.id});
+        const frames::FramePaths p = e.paths;
+        items.push_back({e.id.name(), [p] { return frames::loadFrame(p); }, e.id});
       }
     } else if (fs::path(in).extension() == ".pcd") {
       addCloud(in);
     } else {
       std::string stem;
-      io::FrameFileKind kind;
+      frames::FrameFileKind kind;
       bool full = false;
       const std::string file = fs::path(in).filename().string();
-      if (!io::splitFrameFileName(file, stem, kind, full) || !io::parseFrameId(stem))
+      if (!frames::splitFrameFileName(file, stem, kind, full) || !frames::parseFrameId(stem))
         throw std::runtime_error(
             in +
             ": not a dataset folder, a frame file "
             "(<category>_<instance>_<video>_<frame>_depthcrop.png, ...) or a .pcd");
-      const io::FramePaths p = io::FramePaths::forCrop(fs::path(in).parent_path().string(), stem);
-      items.push_back({stem, [p] { return io::loadFrame(p); }, io::parseFrameId(stem)});
+      const frames::FramePaths p = frames::FramePaths::forCrop(fs::path(in).parent_path().string(), stem);
+      items.push_back({stem, [p] { return frames::loadFrame(p); }, frames::parseFrameId(stem)});
     }
   }
   return items;

@@ -6,11 +6,11 @@
 
 namespace kdes::eval {
 
-bool restrictsFrames(const io::DatasetFilter& filter) {
+bool restrictsFrames(const frames::DatasetFilter& filter) {
   return !filter.categories.empty() || !filter.instances.empty() || !filter.videos.empty();
 }
 
-std::string whyNoFrames(const io::Dataset& scanned, const io::DatasetFilter& filter) {
+std::string whyNoFrames(const frames::Dataset& scanned, const frames::DatasetFilter& filter) {
   if (scanned.empty())
     return scanned.root() +
            ": no frames found (expected <category>_<instance>_<video>_<frame>_depthcrop.png files, "
@@ -42,12 +42,12 @@ std::string whyNoFrames(const io::Dataset& scanned, const io::DatasetFilter& fil
          " frames in the folder)";
 }
 
-io::Dataset selectFrames(const std::string& root, const io::DatasetFilter& filter,
+frames::Dataset selectFrames(const std::string& root, const frames::DatasetFilter& filter,
                          const std::function<void(const std::string&)>& malformed) {
-  const io::Dataset scanned = io::Dataset::scan(root);
+  const frames::Dataset scanned = frames::Dataset::scan(root);
   if (malformed)
     for (const auto& m : scanned.malformed()) malformed(m);
-  io::Dataset ds = scanned.filtered(filter);
+  frames::Dataset ds = scanned.filtered(filter);
   if (ds.empty()) throw std::runtime_error(whyNoFrames(scanned, filter));
   return ds;
 }

@@ -7,7 +7,7 @@
 
 namespace kdes::eval {
 
-FrameStatistics frameStatistics(const io::RGBDFrame& frame, const geometry::Intrinsics& K,
+FrameStatistics frameStatistics(const frames::RGBDFrame& frame, const geometry::Intrinsics& K,
                                 bool with_extent) {
   FrameStatistics s;
   s.width = frame.width();

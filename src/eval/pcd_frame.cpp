@@ -10,25 +10,25 @@
 #include <stdexcept>
 
 #include "kdes/geometry/cloud_to_frame.h"
-#include "kdes/io/dataset.h"
-#include "kdes/io/frame_error.h"
+#include "kdes/frames/dataset.h"
+#include "kdes/frames/frame_error.h"
 
 namespace fs = std::filesystem;
 
 namespace kdes::eval {
 
-io::RGBDFrame loadPcdFrame(const std::string& path, const std::string& axes,
+frames::RGBDFrame loadPcdFrame(const std::string& path, const std::string& axes,
                            const geometry::Intrinsics& K) {
   pcl::PointCloud<pcl::PointXYZRGB> cloud;
   if (!fs::exists(path))
-    throw io::FrameError(io::FrameError::Kind::MissingFile, path, "file does not exist");
+    throw frames::FrameError(frames::FrameError::Kind::MissingFile, path, "file does not exist");
   // Read the untyped cloud first: PCL's typed conversion indexes
   // point 0 of an empty cloud (undefined behaviour in PCL 1.13).
   pcl::PCLPointCloud2 blob;
   if (pcl::io::loadPCDFile(path, blob) < 0)
-    throw io::FrameError(io::FrameError::Kind::CorruptImage, path, "not a readable PCD file");
+    throw frames::FrameError(frames::FrameError::Kind::CorruptImage, path, "not a readable PCD file");
   if (static_cast<std::uint64_t>(blob.width) * blob.height == 0 || blob.data.empty())
-    throw io::FrameError(io::FrameError::Kind::CorruptImage, path, "PCD file holds no points");
+    throw frames::FrameError(frames::FrameError::Kind::CorruptImage, path, "PCD file holds no points");
   pcl::fromPCLPointCloud2(blob, cloud);
   bool dataset_axes = axes == "dataset";
   if (axes == "auto") {
@@ -69,7 +69,7 @@ std::vector<std::string> pcdFilesUnder(const std::string& dir) {
     if (it.depth() > 8) it.disable_recursion_pending();  // symlink loops
     if (it->path().extension() == ".pcd") out.push_back(it->path().string());
   }
-  std::sort(out.begin(), out.end(), io::naturalLess);
+  std::sort(out.begin(), out.end(), frames::naturalLess);
   return out;
 }
 

@@ -160,7 +160,7 @@ std::vector<std::string> removeStaleExports(const std::string& output_dir) {
   return removed;
 }
 
-ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn& features,
+ExtractionSummary runExtraction(const frames::Dataset& dataset, const FrameFeatureFn& features,
                                 const ExtractionOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   auto log = opt.log ? opt.log : [](const std::string& s) { std::cerr << s << "\n"; };
@@ -264,7 +264,7 @@ ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn
     for (long k = 0; k < static_cast<long>(n); ++k) {
       const auto& entry = dataset.entries()[todo[start + k]];
       try {
-        const io::RGBDFrame frame = io::loadFrame(entry.paths);
+        const frames::RGBDFrame frame = frames::loadFrame(entry.paths);
         results[k] = features(frame);
         if (results[k].empty()) errors[k] = entry.paths.depth + ": no features computed";
       } catch (const std::exception& e) {
@@ -365,10 +365,10 @@ ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn
     if (selected.count(index.frames[static_cast<std::size_t>(k)].name())) order.push_back(k);
   std::vector<long> final_row(index.frames.size(), -1);  // -1: a duplicate or not selected, dropped
   for (std::size_t k = 0; k < order.size(); ++k) final_row[static_cast<std::size_t>(order[k])] = static_cast<long>(k);
-  const std::vector<io::FrameId> unsorted = index.frames;  // the parts' frames, in part order
+  const std::vector<frames::FrameId> unsorted = index.frames;  // the parts' frames, in part order
   {
-    std::vector<io::FrameId> kept;
-    for (const io::FrameId& id : index.frames)
+    std::vector<frames::FrameId> kept;
+    for (const frames::FrameId& id : index.frames)
       if (selected.count(id.name())) kept.push_back(id);
     index.frames = std::move(kept);
   }
@@ -435,7 +435,7 @@ nlohmann::json storedConfig(const std::vector<DescriptorType>& types, const Pipe
   return {{"descriptors", joinDescriptorNames(types)}, {"config", toJson(config)}};
 }
 
-StoreExtractionResult extractStore(const io::Dataset& dataset, PipelineConfig config,
+StoreExtractionResult extractStore(const frames::Dataset& dataset, PipelineConfig config,
                                    const std::vector<DescriptorType>& types, const StoreExtractionOptions& options) {
   static const std::set<std::string> stages{"all", "codebooks", "features", "parts", "merge"};
   if (!stages.count(options.stage)) throw std::invalid_argument("unknown stage \"" + options.stage + "\"");
@@ -505,7 +505,7 @@ StoreExtractionResult extractStore(const io::Dataset& dataset, PipelineConfig co
   eo.merge = options.stage != "parts";
   eo.config = stored_config;
   result.features_run = true;
-  result.summary = runExtraction(dataset, [&](const io::RGBDFrame& f) { return extractor(f); }, eo);
+  result.summary = runExtraction(dataset, [&](const frames::RGBDFrame& f) { return extractor(f); }, eo);
   return result;
 }
 

@@ -10,7 +10,7 @@ namespace {
 
 std::string data() { return (kdes::test::sourceDir() / "data" / "synthetic").string(); }
 
-std::string whyNot(const kdes::io::DatasetFilter& f) {
+std::string whyNot(const kdes::frames::DatasetFilter& f) {
   try {
     kdes::eval::selectFrames(data(), f);
   } catch (const std::runtime_error& e) {
@@ -20,9 +20,9 @@ std::string whyNot(const kdes::io::DatasetFilter& f) {
 }
 
 TEST(FrameSelection, SelectsTheFilteredFramesOrSaysWhichFilterMatchedNothing) {
-  kdes::io::DatasetFilter f;
+  kdes::frames::DatasetFilter f;
   f.instances = {"box_1"};
-  const kdes::io::Dataset ds = kdes::eval::selectFrames(data(), f);
+  const kdes::frames::Dataset ds = kdes::eval::selectFrames(data(), f);
   ASSERT_GT(ds.size(), 0u);
   for (const auto& e : ds.entries()) EXPECT_EQ(e.id.instanceName(), "box_1");
   EXPECT_TRUE(kdes::eval::restrictsFrames(f));
@@ -30,16 +30,16 @@ TEST(FrameSelection, SelectsTheFilteredFramesOrSaysWhichFilterMatchedNothing) {
   const std::string why = whyNot({{}, {"box_9"}, {}, 1});
   EXPECT_NE(why.find("no frame matches --instance box_9"), std::string::npos) << why;
   EXPECT_NE(why.find("frames in the folder)"), std::string::npos) << why;
-  kdes::io::DatasetFilter both;
+  kdes::frames::DatasetFilter both;
   both.categories = {"box"};
   both.instances = {"mug_1"};
   EXPECT_NE(whyNot(both).find("no frame matches the filters together"), std::string::npos)
       << whyNot(both);
-  kdes::io::DatasetFilter video;
+  kdes::frames::DatasetFilter video;
   video.videos = {7};
   EXPECT_NE(whyNot(video).find("no frame matches --video 7"), std::string::npos) << whyNot(video);
 
-  kdes::io::DatasetFilter sub;
+  kdes::frames::DatasetFilter sub;
   sub.subsample = 3;
   EXPECT_FALSE(kdes::eval::restrictsFrames(sub));  // only thins, never empties a video
 }

@@ -85,10 +85,10 @@ fs::path LibraryCliParityTest::config_;
 TEST_F(LibraryCliParityTest, ExtractStoreWritesTheFilesOfKdesExtract) {
   const fs::path cli = cliStore();
   ASSERT_FALSE(HasFailure());
-  kdes::io::DatasetFilter filter;
+  kdes::frames::DatasetFilter filter;
   filter.instances = instances();
   filter.subsample = 5;
-  const kdes::io::Dataset ds = kdes::eval::selectFrames(data().string(), filter);
+  const kdes::frames::Dataset ds = kdes::eval::selectFrames(data().string(), filter);
   kdes::pipeline::StoreExtractionOptions o;
   o.features.output_dir = (tmp_->path() / "lib").string();
   o.features.threads = 2;
@@ -190,9 +190,9 @@ TEST_F(LibraryCliParityTest, TrainStoreModelSavesTheModelOfKdesTrainAndPredictsA
 TEST_F(LibraryCliParityTest, FrameStatisticsAreWhatKdesInfoPrints) {
   const RunResult r = run("kdes_info", {data().string(), "--instance", "mug_2", "--frames", "0"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  kdes::io::DatasetFilter filter;
+  kdes::frames::DatasetFilter filter;
   filter.instances = {"mug_2"};
-  const kdes::io::Dataset ds = kdes::eval::selectFrames(data().string(), filter);
+  const kdes::frames::Dataset ds = kdes::eval::selectFrames(data().string(), filter);
   ASSERT_GT(ds.size(), 0u);
   const kdes::geometry::Intrinsics K;
   std::vector<double> valid;

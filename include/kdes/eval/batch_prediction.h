@@ -17,27 +17,27 @@
 
 #include "kdes/eval/metrics.h"
 #include "kdes/eval/option_error.h"
-#include "kdes/io/dataset.h"
-#include "kdes/io/frame_id.h"
+#include "kdes/frames/dataset.h"
+#include "kdes/frames/frame_id.h"
 #include "kdes/pipeline/recognizer.h"
 
 namespace kdes::eval {
 
 struct PredictionInput {
   std::string name;                     ///< the frame's id, or the .pcd file's stem
-  std::function<io::RGBDFrame()> load;  ///< reads the frame (throws when it cannot)
-  std::optional<io::FrameId> id;  ///< parsed from the name: the label --evaluate compares with
+  std::function<frames::RGBDFrame()> load;  ///< reads the frame (throws when it cannot)
+  std::optional<frames::FrameId> id;  ///< parsed from the name: the label --evaluate compares with
 };
 
 struct PredictionInputOptions {
-  io::DatasetFilter filter;       ///< applied to dataset folders (not to files named one by one)
+  frames::DatasetFilter filter;       ///< applied to dataset folders (not to files named one by one)
   std::string pcd_axes = "auto";  ///< "auto", "camera" or "dataset" (loadPcdFrame)
   std::string model_name = "the model";  ///< names the recogniser in messages (its file)
 };
 
 /// The inputs, in the order given; a folder gives its selected frames in dataset order, or,
 /// when it holds no frame files and no filter restricts it, its .pcd clouds in natural
-/// order. Throws std::runtime_error (io::FrameError for a missing folder) when a folder
+/// order. Throws std::runtime_error (frames::FrameError for a missing folder) when a folder
 /// selects nothing, when a folder lacks the colour images the model's descriptors need, or
 /// when a path is neither a folder, a frame file nor a .pcd.
 std::vector<PredictionInput> predictionInputs(const std::vector<std::string>& paths,
@@ -51,7 +51,7 @@ void requireDescriptors(const pipeline::Recognizer& rec, const std::string& list
 
 struct PredictionOutcome {
   std::string name;
-  std::optional<io::FrameId> id;
+  std::optional<frames::FrameId> id;
   bool failed = false;
   std::string error;                ///< why, when failed
   pipeline::Prediction prediction;  ///< when not failed

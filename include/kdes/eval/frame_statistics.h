@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "kdes/geometry/intrinsics.h"
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/rgbd_frame.h"
 
 namespace kdes::eval {
 
@@ -18,7 +18,7 @@ struct FrameStatistics {
 };
 
 /// `with_extent`: also back-project the masked frame and measure it (the slow part).
-FrameStatistics frameStatistics(const io::RGBDFrame& frame, const geometry::Intrinsics& K,
+FrameStatistics frameStatistics(const frames::RGBDFrame& frame, const geometry::Intrinsics& K,
                                 bool with_extent);
 
 struct Spread {

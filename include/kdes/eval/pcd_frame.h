@@ -10,14 +10,14 @@
 #include <vector>
 
 #include "kdes/geometry/intrinsics.h"
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/rgbd_frame.h"
 
 namespace kdes::eval {
 
-/// Reads `path` and projects it with `K`. Throws io::FrameError for a missing, unreadable
+/// Reads `path` and projects it with `K`. Throws frames::FrameError for a missing, unreadable
 /// or empty file, std::runtime_error when the cloud does not project (naming the axes it
 /// was read with and the --pcd-axes value of the other convention).
-io::RGBDFrame loadPcdFrame(const std::string& path, const std::string& axes,
+frames::RGBDFrame loadPcdFrame(const std::string& path, const std::string& axes,
                            const geometry::Intrinsics& K);
 
 /// The .pcd files under `dir` (recursively, following symlinked folders), in natural order.

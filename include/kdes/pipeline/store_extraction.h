@@ -27,7 +27,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "kdes/io/dataset.h"
+#include "kdes/frames/dataset.h"
 #include "kdes/pipeline/config.h"
 #include "kdes/pipeline/descriptor_set.h"
 #include "kdes/pipeline/feature_store.h"
@@ -36,7 +36,7 @@ namespace kdes::pipeline {
 
 /// Object-level features of one frame, by descriptor name. Throws (any std::exception)
 /// when the frame cannot be described; the message becomes the recorded reason.
-using FrameFeatureFn = std::function<std::map<std::string, Eigen::VectorXf>(const io::RGBDFrame&)>;
+using FrameFeatureFn = std::function<std::map<std::string, Eigen::VectorXf>(const frames::RGBDFrame&)>;
 
 struct ExtractionOptions {
   std::string output_dir;
@@ -72,7 +72,7 @@ struct ExtractionSummary {
 
 /// Runs (or resumes) the extraction. Throws std::runtime_error for problems with the
 /// output folder (unwritable, written with another configuration).
-ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn& features,
+ExtractionSummary runExtraction(const frames::Dataset& dataset, const FrameFeatureFn& features,
                                 const ExtractionOptions& options);
 
 /// kdes_extract's whole run: the codebooks, then the features (runExtraction).
@@ -108,7 +108,7 @@ nlohmann::json storedConfig(const std::vector<DescriptorType>& types, const Pipe
 /// options.features.log ("codebooks: reusing <path>"). Throws std::runtime_error for an
 /// output folder that cannot be created, codebooks that do not fit or are missing, and
 /// what runExtraction throws.
-StoreExtractionResult extractStore(const io::Dataset& dataset, PipelineConfig config,
+StoreExtractionResult extractStore(const frames::Dataset& dataset, PipelineConfig config,
                                    const std::vector<DescriptorType>& types, const StoreExtractionOptions& options);
 
 /// Writes the raw store values of every descriptor as libsvm text, by category and by
