@@ -22,7 +22,7 @@
 #include <set>
 #include <sstream>
 
-#include "fault_runner.h"
+#include "app_runner.h"
 #include "test_utils.h"
 
 namespace fs = std::filesystem;
@@ -30,17 +30,8 @@ using kdes::test::RunResult;
 
 namespace {
 
-std::string readAll(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
-}
-
-std::vector<std::string> lines(const std::string& s) {
-  std::vector<std::string> out;
-  std::istringstream in(s);
-  for (std::string l; std::getline(in, l);) out.push_back(l);
-  return out;
-}
+using kdes::test::lines;
+using kdes::test::readAll;
 
 /// Every regular file under `dir`, relative, sorted (temporaries are hidden and absent).
 std::set<std::string> listFiles(const fs::path& dir) {
@@ -92,15 +83,6 @@ class DeterminismTest : public ::testing::Test {
     return p;
   }
 
-  RunResult run(const std::string& app, const std::vector<std::string>& args) {
-    const fs::path log = tmp_.path() / ("log-" + std::to_string(runs_++) + ".txt");
-    kdes::test::RunOptions o;
-    o.timeout_s = 300;
-    RunResult r = kdes::test::runApp(app, args, log, o);
-    EXPECT_FALSE(r.timed_out) << app << " hung: " << r.output;
-    EXPECT_EQ(r.signal, 0) << app << " crashed: " << r.output;
-    return r;
-  }
 
   /// Extraction, evaluation and a saved model into `dest` with `threads` threads. Every
   /// run works in the same folder, then moves it to `dest`: a model records the absolute
@@ -128,7 +110,7 @@ class DeterminismTest : public ::testing::Test {
 
   kdes::test::TempDir tmp_{"kdes_determinism"};
   fs::path data_;
-  int runs_ = 0;
+  kdes::test::AppRunner run{tmp_.path()};
 };
 
 TEST_F(DeterminismTest, StoresModelsAndReportsAreBitIdenticalAcrossThreadsAndRuns) {
