@@ -18,8 +18,12 @@
 #include "kdes/features/covariance_estimation.h"
 #include "kdes/geometry/back_projection.h"
 #include "kdes/io/dataset.h"
+#include "shared_data.h"
 
 namespace {
+
+std::filesystem::path samplePath() { return kdes::bench::sharedData("rgbd-object-sample"); }
+std::string sampleAbsent() { return kdes::bench::sharedDataAbsent(samplePath()); }
 
 struct Crops {
   std::vector<kdes::io::RGBDFrame>
@@ -30,8 +34,7 @@ struct Crops {
 const Crops& crops() {
   static Crops c = [] {
     Crops out;
-    const std::filesystem::path root =
-        std::filesystem::path(KDES_SHARED_DIR) / "data" / "rgbd-object-sample";
+    const std::filesystem::path root = samplePath();
     if (!std::filesystem::exists(root)) return out;
     const auto ds = kdes::io::Dataset::scan(root.string());
     // Every 10th frame of each video plus the frames of the small instances (cereal_box,
@@ -99,7 +102,7 @@ void setLabel(benchmark::State& st, const kdes::io::RGBDFrame& fr, const char* s
 // args: crop (0 median, 1 closest to 150x150, 2 largest, 3 150x150 cut), set (0 PCN, 1 PCIMIDNKk),
 // threads (0 = all)
 void BM_CovFeatures(benchmark::State& st) {
-  if (!crops().ok) return st.SkipWithError("shared data absent");
+  if (!crops().ok) return st.SkipWithError(sampleAbsent().c_str());
   const auto& fr = crops().frames[static_cast<std::size_t>(st.range(0))];
   const auto set = kdes::CovarianceFeatureSet::parse(kSets[st.range(1)]);
   kdes::CovariancePointFeatureOptions o;
@@ -135,7 +138,7 @@ void covLog(benchmark::State& st, const char* codes) {
 
 // args: crop, set
 void BM_CovLog(benchmark::State& st) {
-  if (!crops().ok) return st.SkipWithError("shared data absent");
+  if (!crops().ok) return st.SkipWithError(sampleAbsent().c_str());
   if (st.range(1) == 0)
     covLog<kdes::CovarianceSignature45>(st, "PCN");
   else
@@ -144,7 +147,7 @@ void BM_CovLog(benchmark::State& st) {
 
 // args: crop, set, threads: the whole computeCovarianceDescriptor call.
 void BM_CovTotal(benchmark::State& st) {
-  if (!crops().ok) return st.SkipWithError("shared data absent");
+  if (!crops().ok) return st.SkipWithError(sampleAbsent().c_str());
   const auto& fr = crops().frames[static_cast<std::size_t>(st.range(0))];
   kdes::CovarianceDescriptorOptions o;
   o.features.num_threads = threadsArg(st.range(2));
@@ -158,7 +161,7 @@ void BM_CovTotal(benchmark::State& st) {
 // Baseline: pcl::NormalEstimationOMP, radius 2 cm, kd-tree, normals at every object point
 // (args: crop, threads). Tree building included, as a user of PCL would run it.
 void BM_PclNormalEstimationOMP(benchmark::State& st) {
-  if (!crops().ok) return st.SkipWithError("shared data absent");
+  if (!crops().ok) return st.SkipWithError(sampleAbsent().c_str());
   const auto& fr = crops().frames[static_cast<std::size_t>(st.range(0))];
   pcl::PointCloud<pcl::PointXYZRGB> organized;
   kdes::geometry::BackProjectionOptions bp;

@@ -3,10 +3,9 @@
 // storage) against the load before it (io::ModelArchive::load of every entry, then each
 // features/<name> matrix copied into an Eigen::MatrixXf). Peak RSS is per process, so
 // each load is its own run; measure with /usr/bin/time -v:
-//   bench_feature_store_load write /tmp/store.h5 6000 7000      # 9 descriptors x 6000 frames x
-//   7000 floats /usr/bin/time -v bench_feature_store_load load /tmp/store.h5 old        # all nine,
-//   as before /usr/bin/time -v bench_feature_store_load load /tmp/store.h5 new spin   # one
-//   descriptor
+//   bench_feature_store_load write store.h5 6000 7000   # 9 descriptors x 6000 frames x 7000 floats
+//   /usr/bin/time -v bench_feature_store_load load store.h5 old        # all nine, as before
+//   /usr/bin/time -v bench_feature_store_load load store.h5 new spin   # one descriptor
 // "old" reproduces the previous FeatureStore::load step by step, including the second
 // hashing pass the previous ModelArchive::load made over every entry for its root checksum.
 #include <chrono>

@@ -27,8 +27,12 @@
 #include "kdes/features/spin_kdes.h"
 #include "kdes/geometry/back_projection.h"
 #include "kdes/io/dataset.h"
+#include "shared_data.h"
 
 namespace {
+
+std::filesystem::path samplePath() { return kdes::bench::sharedData("rgbd-object-sample"); }
+std::string sampleAbsent() { return kdes::bench::sharedDataAbsent(samplePath()); }
 
 using Cloud = pcl::PointCloud<pcl::PointXYZRGB>;
 using Normals = pcl::PointCloud<pcl::Normal>;
@@ -95,7 +99,7 @@ void printNormalAgreement(const Crop& c) {
 const Crops& crops() {
   static Crops c = [] {
     Crops out;
-    const std::filesystem::path root = std::filesystem::path(KDES_SHARED_DIR) / "data" / "rgbd-object-sample";
+    const std::filesystem::path root = samplePath();
     if (!std::filesystem::exists(root)) return out;
     const auto ds = kdes::io::Dataset::scan(root.string());
     kdes::io::DatasetFilter f;
@@ -139,7 +143,7 @@ const Crops& crops() {
 const Crop* crop(benchmark::State& state) {
   const auto& c = crops();
   if (!c.ok) {
-    state.SkipWithError("shared data not present");
+    state.SkipWithError(sampleAbsent().c_str());
     return nullptr;
   }
   const Crop& cr = c.crops[static_cast<std::size_t>(state.range(0))];

@@ -20,6 +20,7 @@
 #include "kdes/features/size_kdes.h"
 #include "kdes/geometry/back_projection.h"
 #include "kdes/io/dataset.h"
+#include "shared_data.h"
 
 int main(int argc, char** argv) {
   std::vector<double> gammas = {10, 30, 100, 300, 1000, 3000};
@@ -27,9 +28,9 @@ int main(int argc, char** argv) {
     gammas.clear();
     for (int i = 1; i < argc; ++i) gammas.push_back(std::atof(argv[i]));
   }
-  const std::filesystem::path root = std::filesystem::path(KDES_SHARED_DIR) / "data" / "rgbd-object-sample";
+  const std::filesystem::path root = kdes::bench::sharedData("rgbd-object-sample");
   if (!std::filesystem::exists(root)) {
-    std::fprintf(stderr, "shared data not present: %s\n", root.c_str());
+    std::fprintf(stderr, "%s\n", kdes::bench::sharedDataAbsent(root).c_str());
     return 0;
   }
   kdes::io::DatasetFilter f;

@@ -21,6 +21,7 @@
 #include "kdes/image/gradient_kdes.h"
 #include "kdes/image/lbp_kdes.h"
 #include "kdes/io/rgbd_frame.h"
+#include "shared_data.h"
 
 namespace fs = std::filesystem;
 using namespace kdes;
@@ -28,7 +29,7 @@ using namespace kdes::image;
 
 namespace {
 
-const fs::path kSample = fs::path(KDES_SHARED_DIR) / "data" / "rgbd-object-sample";
+const fs::path kSample = kdes::bench::sharedData("rgbd-object-sample");
 
 struct Crops {
   io::RGBDFrame median;       // median-size crop of the sample (every 7th frame scanned)
@@ -84,7 +85,7 @@ cv::Mat input(Input i) {
 template <typename Kdes>
 void runSingle(benchmark::State& state, const Kdes& kdes, Input in) {
   if (!crops().ok) {
-    state.SkipWithError("shared data not present");
+    state.SkipWithError(kdes::bench::sharedDataAbsent(kSample).c_str());
     return;
   }
   Eigen::setNbThreads(1);
@@ -143,7 +144,7 @@ KDES_SINGLE(Baseline_Dense_Color_RGB_150, dense(ColorKDES()), k150RGB);
 // RGB LBP + colour per frame); time per frame and per descriptor.
 void Batch_AllThreads_FiveDescriptors(benchmark::State& state) {
   if (!crops().ok) {
-    state.SkipWithError("shared data not present");
+    state.SkipWithError(kdes::bench::sharedDataAbsent(kSample).c_str());
     return;
   }
   static const GradientKDES g;

@@ -12,10 +12,11 @@
 #include "kdes/geometry/back_projection.h"
 #include "kdes/io/model_archive.h"
 #include "kdes/io/rgbd_frame.h"
+#include "shared_data.h"
 
 namespace fs = std::filesystem;
 
-static fs::path sampleDir() { return fs::path(KDES_SHARED_DIR) / "data"; }
+static fs::path sampleDir() { return kdes::bench::sharedDir() / "data"; }
 
 static kdes::io::FramePaths frame() {
   return kdes::io::FramePaths::forCrop((sampleDir() / "rgbd-object-sample/cap/cap_1").string(), "cap_1_1_1");
@@ -23,14 +24,14 @@ static kdes::io::FramePaths frame() {
 
 static void BM_LoadFrame(benchmark::State& st) {
   const auto p = frame();
-  if (!fs::exists(p.depth)) return st.SkipWithError("shared data absent");
+  if (!fs::exists(p.depth)) return st.SkipWithError(kdes::bench::sharedDataAbsent(p.depth).c_str());
   for (auto _ : st) benchmark::DoNotOptimize(kdes::io::loadFrame(p));
 }
 BENCHMARK(BM_LoadFrame)->Unit(benchmark::kMillisecond);
 
 static void BM_LoadAndBackProject(benchmark::State& st) {
   const auto p = frame();
-  if (!fs::exists(p.depth)) return st.SkipWithError("shared data absent");
+  if (!fs::exists(p.depth)) return st.SkipWithError(kdes::bench::sharedDataAbsent(p.depth).c_str());
   pcl::PointCloud<pcl::PointXYZRGB> cloud;
   for (auto _ : st) {
     const auto f = kdes::io::loadFrame(p);
@@ -43,7 +44,7 @@ BENCHMARK(BM_LoadAndBackProject)->Unit(benchmark::kMillisecond);
 
 static void BM_BackProjectOnly(benchmark::State& st) {
   const auto p = frame();
-  if (!fs::exists(p.depth)) return st.SkipWithError("shared data absent");
+  if (!fs::exists(p.depth)) return st.SkipWithError(kdes::bench::sharedDataAbsent(p.depth).c_str());
   const auto f = kdes::io::loadFrame(p);
   pcl::PointCloud<pcl::PointXYZRGB> cloud;
   for (auto _ : st) {
@@ -56,7 +57,7 @@ BENCHMARK(BM_BackProjectOnly)->Unit(benchmark::kMillisecond);
 // Baseline: the dataset's ASCII PCD of the same frame through pcl::io::loadPCDFile.
 static void BM_Baseline_PclLoadDatasetPcd(benchmark::State& st) {
   const fs::path pcd = sampleDir() / "rgbd-object-pcd-sample/cap/cap_1/cap_1_1_1.pcd";
-  if (!fs::exists(pcd)) return st.SkipWithError("shared data absent");
+  if (!fs::exists(pcd)) return st.SkipWithError(kdes::bench::sharedDataAbsent(pcd).c_str());
   pcl::PCLPointCloud2 cloud;
   for (auto _ : st) {
     pcl::io::loadPCDFile(pcd.string(), cloud);

@@ -28,15 +28,13 @@
 #include "kdes/pipeline/config.h"
 #include "kdes/pipeline/descriptor_set.h"
 #include "kdes/pipeline/extractor.h"
+#include "shared_data.h"
 
 namespace {
 
 namespace kp = kdes::pipeline;
 
-std::string sampleRoot() {
-  if (const char* e = std::getenv("KDES_SHARED_DATA")) return std::string(e) + "/rgbd-object-sample";
-  return "/work/shared/data/rgbd-object-sample";
-}
+std::string sampleRoot() { return kdes::bench::sharedData("rgbd-object-sample").string(); }
 
 struct Setup {
   kp::PipelineConfig config;
@@ -104,7 +102,7 @@ void runFrames(benchmark::State& state, const kp::FeatureExtractor& fx, int thre
 void BM_PipelineAll(benchmark::State& state) {
   const Setup& s = setup();
   if (!s.ok) {
-    state.SkipWithError("shared sample absent");
+    state.SkipWithError(kdes::bench::sharedDataAbsent(sampleRoot()).c_str());
     return;
   }
   runFrames(state, *s.all, static_cast<int>(state.range(0)));
@@ -115,7 +113,7 @@ BENCHMARK(BM_PipelineAll)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterat
 void BM_Descriptor(benchmark::State& state) {
   const Setup& s = setup();
   if (!s.ok) {
-    state.SkipWithError("shared sample absent");
+    state.SkipWithError(kdes::bench::sharedDataAbsent(sampleRoot()).c_str());
     return;
   }
   const kp::DescriptorType t = kp::allDescriptorTypes()[static_cast<std::size_t>(state.range(0))];
@@ -130,7 +128,7 @@ BENCHMARK(BM_Descriptor)->DenseRange(0, 8)->Unit(benchmark::kMillisecond)->Itera
 void BM_PoolOnly(benchmark::State& state) {
   const Setup& s = setup();
   if (!s.ok) {
-    state.SkipWithError("shared sample absent");
+    state.SkipWithError(kdes::bench::sharedDataAbsent(sampleRoot()).c_str());
     return;
   }
   const kp::DescriptorType t = kp::allDescriptorTypes()[static_cast<std::size_t>(state.range(0))];
