@@ -18,10 +18,11 @@
 #include "kdes/io/model_archive.h"
 #include "kdes/io/model_archive_writer.h"
 #include "kdes/frames/rgbd_frame.h"
+#include "shared_data.h"
 
 namespace fs = std::filesystem;
 
-static fs::path sampleDir() { return fs::path(KDES_SHARED_DIR) / "data"; }
+static fs::path sampleDir() { return kdes::bench::sharedDir() / "data"; }
 
 static kdes::frames::FramePaths frame() {
   return kdes::frames::FramePaths::forCrop((sampleDir() / "rgbd-object-sample/cap/cap_1").string(), "cap_1_1_1");
@@ -29,14 +30,14 @@ static kdes::frames::FramePaths frame() {
 
 static void BM_LoadFrame(benchmark::State& st) {
   const auto p = frame();
-  if (!fs::exists(p.depth)) return st.SkipWithError("shared data absent");
+  if (!fs::exists(p.depth)) return st.SkipWithError(kdes::bench::sharedDataAbsent(p.depth).c_str());
   for (auto _ : st) benchmark::DoNotOptimize(kdes::frames::loadFrame(p));
 }
 BENCHMARK(BM_LoadFrame)->Unit(benchmark::kMillisecond);
 
 static void BM_LoadAndBackProject(benchmark::State& st) {
   const auto p = frame();
-  if (!fs::exists(p.depth)) return st.SkipWithError("shared data absent");
+  if (!fs::exists(p.depth)) return st.SkipWithError(kdes::bench::sharedDataAbsent(p.depth).c_str());
   pcl::PointCloud<pcl::PointXYZRGB> cloud;
   for (auto _ : st) {
     const auto f = kdes::frames::loadFrame(p);
@@ -49,7 +50,7 @@ BENCHMARK(BM_LoadAndBackProject)->Unit(benchmark::kMillisecond);
 
 static void BM_BackProjectOnly(benchmark::State& st) {
   const auto p = frame();
-  if (!fs::exists(p.depth)) return st.SkipWithError("shared data absent");
+  if (!fs::exists(p.depth)) return st.SkipWithError(kdes::bench::sharedDataAbsent(p.depth).c_str());
   const auto f = kdes::frames::loadFrame(p);
   pcl::PointCloud<pcl::PointXYZRGB> cloud;
   for (auto _ : st) {
@@ -62,7 +63,7 @@ BENCHMARK(BM_BackProjectOnly)->Unit(benchmark::kMillisecond);
 // Baseline: the dataset's ASCII PCD of the same frame through pcl::io::loadPCDFile.
 static void BM_Baseline_PclLoadDatasetPcd(benchmark::State& st) {
   const fs::path pcd = sampleDir() / "rgbd-object-pcd-sample/cap/cap_1/cap_1_1_1.pcd";
-  if (!fs::exists(pcd)) return st.SkipWithError("shared data absent");
+  if (!fs::exists(pcd)) return st.SkipWithError(kdes::bench::sharedDataAbsent(pcd).c_str());
   pcl::PCLPointCloud2 cloud;
   for (auto _ : st) {
     pcl::io::loadPCDFile(pcd.string(), cloud);
