@@ -1,14 +1,13 @@
 #include "kdes/image/color_kdes.h"
 
 #include <cmath>
-#include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <stdexcept>
 
-#include "image_internal.h"
 #include "kdes/core/basis.h"
 #include "kdes/core/kernel_map.h"
 #include "kdes/core/kernels.h"
+#include "pixel_arrays.h"
 #include "projection_plan.h"
 
 namespace kdes::image {
@@ -26,7 +25,7 @@ void checkParams(const ColorKDESParams& p) {
 }
 
 Eigen::MatrixXd spatialFactor(const ColorKDESParams& p) {
-  return core::spatialKernel1D(p.grid.patch_size, core::linspace(0.0, 1.0, p.spatial_grid), p.gamma_s);
+  return detail::spatialFactor(p.grid.patch_size, p.spatial_grid, p.gamma_s);
 }
 
 // Colour channels in R, G, B order as column-major H x W arrays in [0, 1], plus weights.
@@ -108,29 +107,7 @@ Eigen::VectorXd patchScales(const ColorAttributes& a, const std::vector<core::Gr
   const Eigen::Index n = static_cast<Eigen::Index>(patches.size());
   if (p.variant == ColorVariant::RGB)
     return Eigen::VectorXd::Constant(n, 1.0 / (static_cast<double>(p.grid.patch_size) * p.grid.patch_size));
-  const Eigen::VectorXd ss = detail::patchSums(a.weight.square(), patches, p.grid.patch_size);
-  Eigen::VectorXd s(n);
-  for (Eigen::Index i = 0; i < n; ++i)
-    s[i] = p.weights == WeightNormalization::Package ? 1.0 / std::max(std::sqrt(ss[i]), p.contrast)
-                                                     : 1.0 / std::sqrt(ss[i] + p.paper_epsilon);
-  return s;
-}
-
-struct Prepared {
-  cv::Mat bgr, mask;
-};
-
-Prepared prepare(const cv::Mat& image, const cv::Mat& mask, const ColorKDESParams& p) {
-  if (image.empty()) throw std::invalid_argument("ColorKDES: empty image");
-  if (image.type() != CV_8UC3)
-    throw std::invalid_argument("ColorKDES: expected CV_8UC3 colour (BGR), got type " + std::to_string(image.type()));
-  checkMask(mask, image.cols, image.rows, kWho);
-  Prepared out;
-  out.bgr = resizeLikePackage(image, p.resize);
-  out.mask = mask;
-  if (!mask.empty() && out.bgr.size() != image.size())
-    cv::resize(mask, out.mask, out.bgr.size(), 0, 0, cv::INTER_NEAREST);
-  return out;
+  return detail::contrastScales(a.weight, patches, p.grid.patch_size, p.weights, p.contrast, p.paper_epsilon);
 }
 
 }  // namespace
@@ -139,79 +116,53 @@ std::vector<Eigen::MatrixXd> colorBasisFactors(const ColorKDESParams& p) {
   checkParams(p);
   const Eigen::MatrixXd c = core::linspace(0.0, 1.0, p.color_grid).transpose();
   const Eigen::MatrixXd Kc = core::gaussianKernel(c, c, p.gamma_c);
-  const Eigen::MatrixXd s = core::linspace(0.0, 1.0, p.spatial_grid).transpose();
-  const Eigen::MatrixXd Ks = core::gaussianKernel(s, s, p.gamma_s);
+  const Eigen::MatrixXd Ks = detail::spatialGram(p.spatial_grid, p.gamma_s);
   return {Kc, Kc, Kc, Ks, Ks};
 }
 
-ColorKDES::ColorKDES(const ColorKDESParams& params) : params_(params) { rebuild(); }
+ColorKDES::ColorKDES(const ColorKDESParams& params) : DenseImageKDES(kWho) { setParams(params); }
 ColorKDES::~ColorKDES() = default;
 ColorKDES::ColorKDES(const ColorKDES&) = default;
 ColorKDES& ColorKDES::operator=(const ColorKDES&) = default;
 
 void ColorKDES::setParams(const ColorKDESParams& params) {
+  checkParams(params);
   params_ = params;
-  rebuild();
+  std::ostringstream key;
+  key.precision(17);
+  key << "color:c" << params_.color_grid << ":gc" << params_.gamma_c << ":s" << params_.spatial_grid << ":gs"
+      << params_.gamma_s;
+  learnProjection(key.str(), [this] { return colorBasisFactors(params_); }, params_.dim, params_.normalization);
 }
 
 int ColorKDES::basisSize() const {
   return params_.color_grid * params_.color_grid * params_.color_grid * params_.spatial_grid * params_.spatial_grid;
 }
 
-void ColorKDES::rebuild() {
-  checkParams(params_);
-  std::ostringstream key;
-  key.precision(17);
-  key << "color:c" << params_.color_grid << ":gc" << params_.gamma_c << ":s" << params_.spatial_grid << ":gs"
-      << params_.gamma_s << ":d" << params_.dim << ":"
-      << (params_.normalization == core::KpcaNormalization::Package ? "package" : "paper");
-  const ColorKDESParams p = params_;
-  projection_ = core::cachedProjection(key.str(), [p] {
-    return core::learnKernelPCAKronecker(colorBasisFactors(p), p.dim, p.normalization);
-  });
+void ColorKDES::planProjection() {
   const Eigen::MatrixXd Ks = spatialFactor(params_);
   const int n = params_.color_grid;
-  plan_ = std::make_shared<const detail::FactorPlan>(detail::makeFactorPlan(*projection_, {n, n, n}, Ks, Ks));
+  plan_ = std::make_shared<const detail::FactorPlan>(detail::makeFactorPlan(projection(), {n, n, n}, Ks, Ks));
 }
 
-void ColorKDES::setProjection(const Eigen::MatrixXd& E) {
-  if (E.cols() != basisSize())
-    throw std::invalid_argument("ColorKDES::setProjection: expected " + std::to_string(basisSize()) +
-                                " columns, got " + std::to_string(E.cols()));
-  projection_ = std::make_shared<const core::KernelPCAProjection>(core::projectionFromMatrix(E));
-  const Eigen::MatrixXd Ks = spatialFactor(params_);
-  const int n = params_.color_grid;
-  plan_ = std::make_shared<const detail::FactorPlan>(detail::makeFactorPlan(*projection_, {n, n, n}, Ks, Ks));
+ConvertedImage ColorKDES::convert(const cv::Mat& image, const cv::Mat& mask) const {
+  return convertColour(image, mask, params_.resize, kWho);
 }
 
-void ColorKDES::compute(const cv::Mat& image, const cv::Mat& mask, LocalDescriptors& out) const {
-  const detail::ComputeScope scope;
-  const Prepared in = prepare(image, mask, params_);
-  const int W = in.bgr.cols, H = in.bgr.rows;
-  const std::vector<core::GridPatch> patches = maskedGrid(W, H, params_.grid, in.mask);
-  detail::startOutput(out, patches, W, H, plan_->dim);
-  if (patches.empty()) return;
-  const ColorAttributes a = colorAttributes(in.bgr, params_);
-  const std::vector<Eigen::MatrixXf> raw = colorFactorsFast(in.bgr, a, params_);
+void ColorKDES::describe(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches,
+                         Eigen::MatrixXf& values) const {
+  const ColorAttributes a = colorAttributes(pixels, params_);
+  const std::vector<Eigen::MatrixXf> raw = colorFactorsFast(pixels, a, params_);
   const Eigen::VectorXf w = Eigen::Map<const Eigen::VectorXd>(a.weight.data(), a.weight.size()).cast<float>();
   Eigen::MatrixXf maps;
-  detail::tiledKernelMaps(*plan_, detail::transformFactors(*plan_, raw, w), W, H, patches, params_.grid.patch_size, maps);
-  out.values = detail::projectMaps(*plan_, maps);
-  out.values *= patchScales(a, patches, params_).cast<float>().asDiagonal();
+  detail::tiledKernelMaps(*plan_, detail::transformFactors(*plan_, raw, w), pixels.cols, pixels.rows, patches,
+                          params_.grid.patch_size, maps);
+  values = detail::projectMaps(*plan_, maps);
+  values *= patchScales(a, patches, params_).cast<float>().asDiagonal();
 }
 
-LocalDescriptors ColorKDES::compute(const cv::Mat& image, const cv::Mat& mask) const {
-  LocalDescriptors out;
-  compute(image, mask, out);
-  return out;
-}
-
-Eigen::MatrixXd ColorKDES::rawKernelMaps(const cv::Mat& image, const cv::Mat& mask) const {
-  const Prepared in = prepare(image, mask, params_);
-  const int W = in.bgr.cols, H = in.bgr.rows;
-  const std::vector<core::GridPatch> patches = maskedGrid(W, H, params_.grid, in.mask);
-  if (patches.empty()) return Eigen::MatrixXd(basisSize(), 0);
-  const ColorAttributes a = colorAttributes(in.bgr, params_);
+Eigen::MatrixXd ColorKDES::kernelMaps(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches) const {
+  const ColorAttributes a = colorAttributes(pixels, params_);
   const std::vector<Eigen::MatrixXd> f = colorFactors<double>(a, params_);
   const Eigen::Index P = a.weight.size(), n = params_.color_grid;
   Eigen::MatrixXd A(n * n * n, P);
@@ -221,23 +172,17 @@ Eigen::MatrixXd ColorKDES::rawKernelMaps(const cv::Mat& image, const cv::Mat& ma
         A.col(z).segment(n * (ig + n * ib), n) = a.weight.data()[z] * f[2](ib, z) * f[1](ig, z) * f[0].col(z);
   const Eigen::MatrixXd Ks = spatialFactor(params_);
   Eigen::MatrixXd maps;
-  core::patchKernelMaps<double>(A, W, H, patches, params_.grid.patch_size, Ks, Ks, maps);
+  core::patchKernelMaps<double>(A, pixels.cols, pixels.rows, patches, params_.grid.patch_size, Ks, Ks, maps);
   maps *= patchScales(a, patches, params_).asDiagonal();
   return maps;
 }
 
-double ColorKDES::flopsPerFrame(int width, int height) const {
-  const auto patches = core::denseGrid(width, height, params_.grid.patch_size, params_.grid.step);
+double ColorKDES::multiplyAdds(int width, int height, const std::vector<core::GridPatch>& grid_patches) const {
   const double P = static_cast<double>(width) * height;
-  const double n = params_.color_grid, ps = params_.grid.patch_size;
+  const double n = params_.color_grid;
   double madds = P * (3 * n * n + 2.0 * plan_->attributeRows());
   if (params_.variant == ColorVariant::NormalizedRGB) madds += P * 2 * params_.nrgb_window * params_.nrgb_window;
-  const double nx = patches.empty() ? 0 : static_cast<double>(patches.back().x - patches.front().x) / params_.grid.step + 1;
-  madds += nx * plan_->attributeRows() * height * ps * plan_->Kx.cols();
-  madds += static_cast<double>(patches.size()) *
-           (plan_->Kx.cols() * plan_->attributeRows() * ps * plan_->Ky.cols() +
-            plan_->projectionMadds());
-  return 2.0 * madds;
+  return madds + detail::tiledMapMadds(*plan_, grid_patches, height, params_.grid.patch_size, params_.grid.step);
 }
 
 }  // namespace kdes::image

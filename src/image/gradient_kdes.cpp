@@ -4,10 +4,10 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "image_internal.h"
 #include "kdes/core/basis.h"
 #include "kdes/core/kernel_map.h"
 #include "kdes/core/kernels.h"
+#include "pixel_arrays.h"
 #include "projection_plan.h"
 
 namespace kdes::image {
@@ -128,7 +128,12 @@ std::vector<Eigen::MatrixXf> orientationFactorsFast(const Gradients& g, const Gr
 }
 
 Eigen::MatrixXd spatialFactor(const GradientKDESParams& p) {
-  return core::spatialKernel1D(p.grid.patch_size, core::linspace(0.0, 1.0, p.spatial_grid), p.gamma_s);
+  return detail::spatialFactor(p.grid.patch_size, p.spatial_grid, p.gamma_s);
+}
+
+Eigen::VectorXd patchScales(const Eigen::ArrayXXd& mag, const std::vector<core::GridPatch>& patches,
+                            const GradientKDESParams& p) {
+  return detail::contrastScales(mag, patches, p.grid.patch_size, p.weights, p.contrast, p.paper_epsilon);
 }
 
 }  // namespace
@@ -145,21 +150,28 @@ std::vector<Eigen::MatrixXd> gradientBasisFactors(const GradientKDESParams& p) {
     const Eigen::MatrixXd c = circlePoints(p.circle_points);
     f.push_back(core::gaussianKernel(c, c, p.gamma_o));
   }
-  const Eigen::MatrixXd s = core::linspace(0.0, 1.0, p.spatial_grid).transpose();
-  const Eigen::MatrixXd Ks = core::gaussianKernel(s, s, p.gamma_s);
+  const Eigen::MatrixXd Ks = detail::spatialGram(p.spatial_grid, p.gamma_s);
   f.push_back(Ks);
   f.push_back(Ks);
   return f;
 }
 
-GradientKDES::GradientKDES(const GradientKDESParams& params) : params_(params) { rebuild(); }
+GradientKDES::GradientKDES(const GradientKDESParams& params) : DenseImageKDES(kWho) {
+  setParams(params);
+}
 GradientKDES::~GradientKDES() = default;
 GradientKDES::GradientKDES(const GradientKDES&) = default;
 GradientKDES& GradientKDES::operator=(const GradientKDES&) = default;
 
 void GradientKDES::setParams(const GradientKDESParams& params) {
+  checkParams(params);
   params_ = params;
-  rebuild();
+  std::ostringstream key;
+  key.precision(17);
+  key << "gradient:" << (params_.orientation_basis == OrientationBasis::Grid ? "grid" : "circle") << ":"
+      << params_.orientation_grid << ":" << params_.circle_points << ":go" << params_.gamma_o << ":s"
+      << params_.spatial_grid << ":gs" << params_.gamma_s;
+  learnProjection(key.str(), [this] { return gradientBasisFactors(params_); }, params_.dim, params_.normalization);
 }
 
 int GradientKDES::basisSize() const {
@@ -168,77 +180,29 @@ int GradientKDES::basisSize() const {
   return n * params_.spatial_grid * params_.spatial_grid;
 }
 
-void GradientKDES::rebuild() {
-  checkParams(params_);
-  std::ostringstream key;
-  key.precision(17);
-  key << "gradient:" << (params_.orientation_basis == OrientationBasis::Grid ? "grid" : "circle") << ":"
-      << params_.orientation_grid << ":" << params_.circle_points << ":go" << params_.gamma_o << ":s"
-      << params_.spatial_grid << ":gs" << params_.gamma_s << ":d" << params_.dim << ":"
-      << (params_.normalization == core::KpcaNormalization::Package ? "package" : "paper");
-  const GradientKDESParams p = params_;
-  projection_ = core::cachedProjection(key.str(), [p] {
-    return core::learnKernelPCAKronecker(gradientBasisFactors(p), p.dim, p.normalization);
-  });
+void GradientKDES::planProjection() {
   const Eigen::MatrixXd Ks = spatialFactor(params_);
-  plan_ = std::make_shared<const detail::FactorPlan>(detail::makeFactorPlan(*projection_, attributeSizes(params_), Ks, Ks));
+  plan_ = std::make_shared<const detail::FactorPlan>(detail::makeFactorPlan(projection(), attributeSizes(params_), Ks, Ks));
 }
 
-void GradientKDES::setProjection(const Eigen::MatrixXd& E) {
-  if (E.cols() != basisSize())
-    throw std::invalid_argument("GradientKDES::setProjection: expected " + std::to_string(basisSize()) +
-                                " columns, got " + std::to_string(E.cols()));
-  projection_ = std::make_shared<const core::KernelPCAProjection>(core::projectionFromMatrix(E));
-  const Eigen::MatrixXd Ks = spatialFactor(params_);
-  plan_ = std::make_shared<const detail::FactorPlan>(detail::makeFactorPlan(*projection_, attributeSizes(params_), Ks, Ks));
+ConvertedImage GradientKDES::convert(const cv::Mat& image, const cv::Mat& mask) const {
+  return convertToScalar(image, mask, params_.resize, kWho);
 }
 
-namespace {
-
-// Per-patch weight scale: 1 / max(||m||, contrast) (package) or 1 / sqrt(sum m^2 + eps).
-Eigen::VectorXd patchScales(const Eigen::ArrayXXd& weights, const std::vector<core::GridPatch>& patches,
-                            const GridParams& grid, WeightNormalization mode, double contrast, double eps) {
-  const Eigen::VectorXd ss = detail::patchSums(weights.square(), patches, grid.patch_size);
-  Eigen::VectorXd s(ss.size());
-  for (Eigen::Index i = 0; i < ss.size(); ++i)
-    s[i] = mode == WeightNormalization::Package ? 1.0 / std::max(std::sqrt(std::max(ss[i], 0.0)), contrast)
-                                                : 1.0 / std::sqrt(std::max(ss[i], 0.0) + eps);
-  return s;
-}
-
-}  // namespace
-
-void GradientKDES::compute(const cv::Mat& image, const cv::Mat& mask, LocalDescriptors& out) const {
-  const detail::ComputeScope scope;
-  const ScalarImage in = prepareScalarImage(image, mask, params_.resize, kWho);
-  const int W = in.values.cols, H = in.values.rows;
-  const std::vector<core::GridPatch> patches = maskedGrid(W, H, params_.grid, in.mask);
-  detail::startOutput(out, patches, W, H, plan_->dim);
-  if (patches.empty()) return;
-  const Gradients g = gradients(detail::toEigen(in.values), params_);
+void GradientKDES::describe(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches,
+                            Eigen::MatrixXf& values) const {
+  const Gradients g = gradients(detail::toEigen(pixels), params_);
   const std::vector<Eigen::MatrixXf> raw = orientationFactorsFast(g, params_);
   const Eigen::VectorXf m = Eigen::Map<const Eigen::VectorXd>(g.mag.data(), g.mag.size()).cast<float>();
   Eigen::MatrixXf maps;
-  detail::tiledKernelMaps(*plan_, detail::transformFactors(*plan_, raw, m), W, H, patches, params_.grid.patch_size, maps);
-  out.values = detail::projectMaps(*plan_, maps);
-  const Eigen::VectorXd s =
-      patchScales(g.mag, patches, params_.grid, params_.weights, params_.contrast, params_.paper_epsilon);
-  out.values *= s.cast<float>().asDiagonal();
+  detail::tiledKernelMaps(*plan_, detail::transformFactors(*plan_, raw, m), pixels.cols, pixels.rows, patches,
+                          params_.grid.patch_size, maps);
+  values = detail::projectMaps(*plan_, maps);
+  values *= patchScales(g.mag, patches, params_).cast<float>().asDiagonal();
 }
 
-LocalDescriptors GradientKDES::compute(const cv::Mat& image, const cv::Mat& mask) const {
-  LocalDescriptors out;
-  compute(image, mask, out);
-  return out;
-}
-
-Eigen::MatrixXd GradientKDES::rawKernelMaps(const cv::Mat& image, const cv::Mat& mask) const {
-  const ScalarImage in = prepareScalarImage(image, mask, params_.resize, kWho);
-  const int W = in.values.cols, H = in.values.rows;
-  const std::vector<core::GridPatch> patches = maskedGrid(W, H, params_.grid, in.mask);
-  Eigen::MatrixXd maps;
-  if (patches.empty()) return Eigen::MatrixXd(basisSize(), 0);
-  const Gradients g = gradients(detail::toEigen(in.values), params_);
+Eigen::MatrixXd GradientKDES::kernelMaps(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches) const {
+  const Gradients g = gradients(detail::toEigen(pixels), params_);
   const std::vector<Eigen::MatrixXd> f = orientationFactors<double>(g, params_);
   const Eigen::Index P = g.mag.size();
   Eigen::MatrixXd A;
@@ -251,26 +215,20 @@ Eigen::MatrixXd GradientKDES::rawKernelMaps(const cv::Mat& image, const cv::Mat&
     A = f[0] * Eigen::Map<const Eigen::VectorXd>(g.mag.data(), P).asDiagonal();
   }
   const Eigen::MatrixXd Ks = spatialFactor(params_);
-  core::patchKernelMaps<double>(A, W, H, patches, params_.grid.patch_size, Ks, Ks, maps);
-  maps *= patchScales(g.mag, patches, params_.grid, params_.weights, params_.contrast, params_.paper_epsilon).asDiagonal();
+  Eigen::MatrixXd maps;
+  core::patchKernelMaps<double>(A, pixels.cols, pixels.rows, patches, params_.grid.patch_size, Ks, Ks, maps);
+  maps *= patchScales(g.mag, patches, params_).asDiagonal();
   return maps;
 }
 
-double GradientKDES::flopsPerFrame(int width, int height) const {
-  const std::vector<core::GridPatch> patches = core::denseGrid(width, height, params_.grid.patch_size, params_.grid.step);
+double GradientKDES::multiplyAdds(int width, int height, const std::vector<core::GridPatch>& grid_patches) const {
   const double P = static_cast<double>(width) * height;
   const double filt = params_.sigma_edge > 0 ? 4.0 * std::ceil(params_.sigma_edge) + 1 : 5;
   double madds = 2 * filt * filt * P;  // two 2-D correlations
   double attr = 0;
   for (int n : attributeSizes(params_)) attr += static_cast<double>(n) * n;
   madds += P * (attr + plan_->attributeRows());
-  const double nx = patches.empty() ? 0 : static_cast<double>(patches.back().x - patches.front().x) / params_.grid.step + 1;
-  const double ps = params_.grid.patch_size;
-  madds += nx * plan_->attributeRows() * height * ps * plan_->Kx.cols();
-  madds += static_cast<double>(patches.size()) *
-           (plan_->Kx.cols() * plan_->attributeRows() * ps * plan_->Ky.cols() +
-            plan_->projectionMadds());
-  return 2.0 * madds;
+  return madds + detail::tiledMapMadds(*plan_, grid_patches, height, params_.grid.patch_size, params_.grid.step);
 }
 
 }  // namespace kdes::image

@@ -4,10 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "image_internal.h"
-#include "kdes/core/basis.h"
-#include "kdes/core/kernel_map.h"
-#include "kdes/core/kernels.h"
+#include "pixel_arrays.h"
 #include "projection_plan.h"
 
 namespace kdes::image {
@@ -32,7 +29,7 @@ std::vector<Eigen::MatrixXd> bitGrams(double gamma_b) {
 }
 
 Eigen::MatrixXd spatialFactor(const LBPKDESParams& p) {
-  return core::spatialKernel1D(p.grid.patch_size, core::linspace(0.0, 1.0, p.spatial_grid), p.gamma_s);
+  return detail::spatialFactor(p.grid.patch_size, p.spatial_grid, p.gamma_s);
 }
 
 struct Attributes {
@@ -72,12 +69,7 @@ Attributes lbpAttributes(const Eigen::ArrayXXd& I) {
 
 Eigen::VectorXd patchScales(const Eigen::ArrayXXd& w, const std::vector<core::GridPatch>& patches,
                             const LBPKDESParams& p) {
-  const Eigen::VectorXd ss = detail::patchSums(w.square(), patches, p.grid.patch_size);
-  Eigen::VectorXd s(ss.size());
-  for (Eigen::Index i = 0; i < ss.size(); ++i)
-    s[i] = p.weights == WeightNormalization::Package ? 1.0 / std::max(std::sqrt(ss[i]), p.contrast)
-                                                     : 1.0 / std::sqrt(ss[i] + p.paper_epsilon);
-  return s;
+  return detail::contrastScales(w, patches, p.grid.patch_size, p.weights, p.contrast, p.paper_epsilon);
 }
 
 }  // namespace
@@ -85,46 +77,34 @@ Eigen::VectorXd patchScales(const Eigen::ArrayXXd& w, const std::vector<core::Gr
 std::vector<Eigen::MatrixXd> lbpBasisFactors(const LBPKDESParams& p) {
   checkParams(p);
   std::vector<Eigen::MatrixXd> f = bitGrams(p.gamma_b);
-  const Eigen::MatrixXd s = core::linspace(0.0, 1.0, p.spatial_grid).transpose();
-  const Eigen::MatrixXd Ks = core::gaussianKernel(s, s, p.gamma_s);
+  const Eigen::MatrixXd Ks = detail::spatialGram(p.spatial_grid, p.gamma_s);
   f.push_back(Ks);
   f.push_back(Ks);
   return f;
 }
 
-LBPKDES::LBPKDES(const LBPKDESParams& params) : params_(params) { rebuild(); }
+LBPKDES::LBPKDES(const LBPKDESParams& params) : DenseImageKDES(kWho) { setParams(params); }
 LBPKDES::~LBPKDES() = default;
 LBPKDES::LBPKDES(const LBPKDES&) = default;
 LBPKDES& LBPKDES::operator=(const LBPKDES&) = default;
 
 void LBPKDES::setParams(const LBPKDESParams& params) {
+  checkParams(params);
   params_ = params;
-  rebuild();
-}
-
-void LBPKDES::rebuild() {
-  checkParams(params_);
   std::ostringstream key;
   key.precision(17);
-  key << "lbp:gb" << params_.gamma_b << ":s" << params_.spatial_grid << ":gs" << params_.gamma_s << ":d" << params_.dim
-      << ":" << (params_.normalization == core::KpcaNormalization::Package ? "package" : "paper");
-  const LBPKDESParams p = params_;
-  projection_ = core::cachedProjection(key.str(), [p] {
-    return core::learnKernelPCAKronecker(lbpBasisFactors(p), p.dim, p.normalization);
-  });
-  const Eigen::MatrixXd Ks = spatialFactor(params_);
-  plan_ = std::make_shared<const detail::PatternPlan>(
-      detail::makePatternPlan(*projection_, bitGrams(params_.gamma_b), Ks, Ks));
+  key << "lbp:gb" << params_.gamma_b << ":s" << params_.spatial_grid << ":gs" << params_.gamma_s;
+  learnProjection(key.str(), [this] { return lbpBasisFactors(params_); }, params_.dim, params_.normalization);
 }
 
-void LBPKDES::setProjection(const Eigen::MatrixXd& E) {
-  if (E.cols() != basisSize())
-    throw std::invalid_argument("LBPKDES::setProjection: expected " + std::to_string(basisSize()) + " columns, got " +
-                                std::to_string(E.cols()));
-  projection_ = std::make_shared<const core::KernelPCAProjection>(core::projectionFromMatrix(E));
+void LBPKDES::planProjection() {
   const Eigen::MatrixXd Ks = spatialFactor(params_);
   plan_ = std::make_shared<const detail::PatternPlan>(
-      detail::makePatternPlan(*projection_, bitGrams(params_.gamma_b), Ks, Ks));
+      detail::makePatternPlan(projection(), bitGrams(params_.gamma_b), Ks, Ks));
+}
+
+ConvertedImage LBPKDES::convert(const cv::Mat& image, const cv::Mat& mask) const {
+  return convertToScalar(image, mask, params_.resize, kWho);
 }
 
 void LBPKDES::patterns(const cv::Mat& values, cv::Mat& pattern, cv::Mat& stddev) {
@@ -138,14 +118,9 @@ void LBPKDES::patterns(const cv::Mat& values, cv::Mat& pattern, cv::Mat& stddev)
     }
 }
 
-void LBPKDES::compute(const cv::Mat& image, const cv::Mat& mask, LocalDescriptors& out) const {
-  const detail::ComputeScope scope;
-  const ScalarImage in = prepareScalarImage(image, mask, params_.resize, kWho);
-  const int W = in.values.cols, H = in.values.rows;
-  const std::vector<core::GridPatch> patches = maskedGrid(W, H, params_.grid, in.mask);
-  detail::startOutput(out, patches, W, H, plan_->dim);
-  if (patches.empty()) return;
-  const Attributes a = lbpAttributes(detail::toEigen(in.values));
+void LBPKDES::describe(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches,
+                       Eigen::MatrixXf& values) const {
+  const Attributes a = lbpAttributes(detail::toEigen(pixels));
   const detail::PatternPlan& plan = *plan_;
   const int ps = params_.grid.patch_size, np = plan.n_patterns;
   const int npairs = static_cast<int>(plan.pair_a.size());
@@ -168,24 +143,14 @@ void LBPKDES::compute(const cv::Mat& image, const cv::Mat& mask, LocalDescriptor
         for (int j = 0; j < npairs; ++j) h[p + np * j] += wz * sp[j];
       }
   }
-  out.values.noalias() = plan.Q * Hist;
-  out.values *= patchScales(a.stddev, patches, params_).cast<float>().asDiagonal();
+  values.noalias() = plan.Q * Hist;
+  values *= patchScales(a.stddev, patches, params_).cast<float>().asDiagonal();
 }
 
-LocalDescriptors LBPKDES::compute(const cv::Mat& image, const cv::Mat& mask) const {
-  LocalDescriptors out;
-  compute(image, mask, out);
-  return out;
-}
-
-Eigen::MatrixXd LBPKDES::rawKernelMaps(const cv::Mat& image, const cv::Mat& mask) const {
-  const ScalarImage in = prepareScalarImage(image, mask, params_.resize, kWho);
-  const int W = in.values.cols, H = in.values.rows;
-  const std::vector<core::GridPatch> patches = maskedGrid(W, H, params_.grid, in.mask);
+Eigen::MatrixXd LBPKDES::kernelMaps(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches) const {
   const int ps = params_.grid.patch_size, ns = params_.spatial_grid;
   Eigen::MatrixXd maps(basisSize(), static_cast<Eigen::Index>(patches.size()));
-  if (patches.empty()) return maps;
-  const Attributes a = lbpAttributes(detail::toEigen(in.values));
+  const Attributes a = lbpAttributes(detail::toEigen(pixels));
   Eigen::MatrixXd Kp(kPatterns, kPatterns);
   for (int q = 0; q < kPatterns; ++q)
     for (int p = 0; p < kPatterns; ++p) Kp(q, p) = std::exp(-params_.gamma_b * __builtin_popcount(static_cast<unsigned>(p ^ q)));
@@ -207,14 +172,13 @@ Eigen::MatrixXd LBPKDES::rawKernelMaps(const cv::Mat& image, const cv::Mat& mask
   return maps;
 }
 
-double LBPKDES::flopsPerFrame(int width, int height) const {
-  const auto patches = core::denseGrid(width, height, params_.grid.patch_size, params_.grid.step);
+double LBPKDES::multiplyAdds(int width, int height, const std::vector<core::GridPatch>& patches) const {
   const double ps2 = static_cast<double>(params_.grid.patch_size) * params_.grid.patch_size;
   const double npairs = static_cast<double>(plan_->pair_a.size());
   double madds = 10.0 * width * height;  // patterns and standard deviations
   madds += static_cast<double>(patches.size()) *
            (ps2 * npairs + static_cast<double>(plan_->Q.rows()) * static_cast<double>(plan_->Q.cols()));
-  return 2.0 * madds;
+  return madds;
 }
 
 }  // namespace kdes::image

@@ -266,6 +266,15 @@ Eigen::MatrixXf projectMaps(const FactorPlan& plan, const Eigen::MatrixXf& maps)
   return out;
 }
 
+double tiledMapMadds(const FactorPlan& plan, const std::vector<core::GridPatch>& patches, int height, int patch_size,
+                     int step) {
+  const double nx = patches.empty() ? 0 : static_cast<double>(patches.back().x - patches.front().x) / step + 1;
+  const double ps = patch_size;
+  const double columns = nx * plan.attributeRows() * height * ps * plan.Kx.cols();
+  return columns + static_cast<double>(patches.size()) *
+                       (plan.Kx.cols() * plan.attributeRows() * ps * plan.Ky.cols() + plan.projectionMadds());
+}
+
 PatternPlan makePatternPlan(const core::KernelPCAProjection& P, const std::vector<Eigen::MatrixXd>& attr_grams,
                             const Eigen::MatrixXd& Ky, const Eigen::MatrixXd& Kx) {
   std::vector<int> sizes;

@@ -70,6 +70,11 @@ void tiledKernelMaps(const FactorPlan& plan, const std::vector<Eigen::MatrixXf>&
 /// F = coefficients * maps(gather, :).
 Eigen::MatrixXf projectMaps(const FactorPlan& plan, const Eigen::MatrixXf& maps);
 
+/// Multiply-adds of tiledKernelMaps and projectMaps for the patches of a dense grid
+/// (patch_size, step) over an image of the given height.
+double tiledMapMadds(const FactorPlan& plan, const std::vector<core::GridPatch>& patches, int height, int patch_size,
+                     int step);
+
 /// Maps over a discrete attribute (LBP patterns): F = Q * H with H(p + n_p * j, patch) =
 /// sum over the patch's pixels with pattern p of w * Ky(i, pair_a[j]) * Kx(c, pair_b[j]).
 struct PatternPlan {

@@ -14,14 +14,15 @@
 // pixel weight w_z = v_z / max(||v||_2, 0.8) over the patch, kernel on c' (same grid).
 //
 // Input: CV_8UC3 in BGR order (kdes::io::RGBDFrame), resized by the package's rule first
-// (ResizeRule: positions and image size then refer to the resized crop). Mask: common.h.
+// (convertColour(), input_conversion.h: positions and image size then refer to the resized
+// crop). compute(), the mask and the output: dense_image_kdes.h.
 #include <Eigen/Core>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "kdes/core/kpca.h"
-#include "kdes/core/local_descriptors.h"
-#include "kdes/image/common.h"
+#include "kdes/image/dense_image_kdes.h"
 
 namespace kdes::image {
 
@@ -29,57 +30,68 @@ namespace detail {
 struct FactorPlan;
 }
 
+/// \brief Which colour attribute the descriptor uses.
 enum class ColorVariant {
   RGB,            ///< plain colour, mean over the patch (package rgbkdes)
   NormalizedRGB,  ///< locally normalised colour, contrast weights (package nrgbkdes)
 };
 
+/// \brief Parameters of ColorKDES (package defaults).
 struct ColorKDESParams {
-  GridParams grid;
+  GridParams grid;             ///< 16 x 16 patches every 8 px
   ColorVariant variant = ColorVariant::RGB;
   int color_grid = 5;          ///< 5 x 5 x 5 over [0, 1]^3
   double gamma_c = 5.0;        ///< package kparam(1:3)
-  int spatial_grid = 5;
+  int spatial_grid = 5;        ///< 5 x 5 over [0, 1]^2
   double gamma_s = 3.0;        ///< package kparam(4:5)
-  int dim = 200;
+  int dim = 200;               ///< descriptor dimension
   // Normalised variant (nrgb_trans.m)
   int nrgb_window = 5;         ///< box filter size
   double nrgb_epsilon = 0.001; ///< added to the local variance
   double nrgb_divisor = 4.0;   ///< c' = (c - mu) / v / 4
-  WeightNormalization weights = WeightNormalization::Package;
-  double contrast = 0.8;
-  double paper_epsilon = 1e-4;
+  WeightNormalization weights = WeightNormalization::Package;  ///< normalised variant only
+  double contrast = 0.8;       ///< normalised variant, package weights
+  double paper_epsilon = 1e-4; ///< normalised variant, paper weights
   core::KpcaNormalization normalization = core::KpcaNormalization::Package;
-  ResizeRule resize;
+  ResizeRule resize;           ///< the package's resize rule
 };
 
-class ColorKDES {
+/// \brief Colour kernel descriptor of an RGB crop (see the header comment). compute(),
+/// setProjection() and rawKernelMaps(): DenseImageKDES; the input must be CV_8UC3 (BGR).
+class ColorKDES : public DenseImageKDES {
  public:
+  /// \param params  checked (std::invalid_argument); the projection is learned, or
+  ///                fetched from the process-wide cache
   explicit ColorKDES(const ColorKDESParams& params = {});
-  ~ColorKDES();
+  ~ColorKDES() override;
   ColorKDES(const ColorKDES&);
   ColorKDES& operator=(const ColorKDES&);
 
+  /// \brief The parameters in use.
   const ColorKDESParams& params() const { return params_; }
+  /// \brief Replaces the parameters and re-derives (or fetches from the cache) the projection.
   void setParams(const ColorKDESParams& params);
-  void setProjection(const Eigen::MatrixXd& E);
-  const core::KernelPCAProjection& projection() const { return *projection_; }
-  int basisSize() const;
 
-  /// image: CV_8UC3 (BGR); mask as in common.h. Throws std::invalid_argument otherwise.
-  void compute(const cv::Mat& image, const cv::Mat& mask, LocalDescriptors& out) const;
-  LocalDescriptors compute(const cv::Mat& image, const cv::Mat& mask = cv::Mat()) const;
-  Eigen::MatrixXd rawKernelMaps(const cv::Mat& image, const cv::Mat& mask = cv::Mat()) const;
-  double flopsPerFrame(int width, int height) const;
+  /// \brief color_grid^3 x spatial_grid^2: 3125.
+  int basisSize() const override;
+
+ protected:
+  const GridParams& grid() const override { return params_.grid; }
+  ConvertedImage convert(const cv::Mat& image, const cv::Mat& mask) const override;
+  void describe(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches,
+                Eigen::MatrixXf& values) const override;
+  Eigen::MatrixXd kernelMaps(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches) const override;
+  /// Attributes, (normalisation filters,) separable map, projection.
+  double multiplyAdds(int width, int height, const std::vector<core::GridPatch>& grid_patches) const override;
+  void planProjection() override;
 
  private:
-  void rebuild();
   ColorKDESParams params_;
-  std::shared_ptr<const core::KernelPCAProjection> projection_;
   std::shared_ptr<const detail::FactorPlan> plan_;
 };
 
-/// Factor Grams in learnKernelPCAKronecker order: R, G, B, vertical, horizontal.
+/// \brief Factor Grams in learnKernelPCAKronecker order: R, G, B, vertical, horizontal.
+/// \param params  checked (std::invalid_argument)
 std::vector<Eigen::MatrixXd> colorBasisFactors(const ColorKDESParams& params);
 
 }  // namespace kdes::image

@@ -15,14 +15,15 @@
 // gamma_o = 5, gamma_s = 3. r_P has 2500 entries (index j + 100 k) and the descriptor is
 // F_P = E r_P with E the 200 x 2500 kernel-PCA projection of the joint basis (core/kpca.h).
 //
-// compute() keeps no state: one object can serve many frames and threads.
+// Input: CV_16UC1 depth (mm) or CV_8UC3 colour (BGR), converted by convertToScalar()
+// (input_conversion.h). compute(), the mask and the output: dense_image_kdes.h.
 #include <Eigen/Core>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "kdes/core/kpca.h"
-#include "kdes/core/local_descriptors.h"
-#include "kdes/image/common.h"
+#include "kdes/image/dense_image_kdes.h"
 
 namespace kdes::image {
 
@@ -30,12 +31,13 @@ namespace detail {
 struct FactorPlan;
 }
 
-/// Orientation basis of the gradient descriptor.
+/// \brief Orientation basis of the gradient descriptor.
 enum class OrientationBasis {
   Grid,    ///< package: orientation_grid x orientation_grid points over [-1, 1]^2
   Circle,  ///< paper: circle_points points (cos t, sin t) on the unit circle
 };
 
+/// \brief Parameters of GradientKDES (package defaults).
 struct GradientKDESParams {
   GridParams grid;                    ///< 16 x 16 patches every 8 px
   double sigma_edge = 0.8;            ///< Gaussian-derivative filters, size 4 ceil(sigma) + 1 = 5
@@ -54,48 +56,43 @@ struct GradientKDESParams {
   ResizeRule resize;                  ///< colour input only
 };
 
-class GradientKDES {
+/// \brief Gradient kernel descriptor of a depth map or of a colour crop's intensity (see the
+/// header comment). compute(), setProjection() and rawKernelMaps(): DenseImageKDES.
+class GradientKDES : public DenseImageKDES {
  public:
+  /// \param params  checked (std::invalid_argument); the projection is learned, or
+  ///                fetched from the process-wide cache
   explicit GradientKDES(const GradientKDESParams& params = {});
-  ~GradientKDES();
+  ~GradientKDES() override;
   GradientKDES(const GradientKDES&);
   GradientKDES& operator=(const GradientKDES&);
 
+  /// \brief The parameters in use.
   const GradientKDESParams& params() const { return params_; }
-  /// Replaces the parameters and re-derives (or fetches from the cache) the projection.
+  /// \brief Replaces the parameters and re-derives (or fetches from the cache) the projection.
   void setParams(const GradientKDESParams& params);
 
-  /// Uses an explicit projection (dim x N, N = basis size, 2500 by default), e.g. the
-  /// reference package's gradkdes eigvectors. Descriptors then have E.rows() dimensions and
-  /// use the dense product. Not thread-safe against concurrent compute().
-  void setProjection(const Eigen::MatrixXd& E);
-  const core::KernelPCAProjection& projection() const { return *projection_; }
+  /// \brief Basis sizes: attribute (100; circle_points for the paper variant) x spatial (25).
+  int basisSize() const override;
 
-  /// Basis sizes: attribute (100) x spatial (25).
-  int basisSize() const;
-
-  /// image: CV_16UC1 depth (mm) or CV_8UC3 colour (BGR); mask: empty or CV_8UC1 of the
-  /// image's size (see common.h). Throws std::invalid_argument for other types.
-  void compute(const cv::Mat& image, const cv::Mat& mask, LocalDescriptors& out) const;
-  LocalDescriptors compute(const cv::Mat& image, const cv::Mat& mask = cv::Mat()) const;
-
-  /// The un-projected kernel maps r_P (basis size x patches, double precision, same patch
-  /// order as compute()): what the reference calls mwkvs. For tests and analysis.
-  Eigen::MatrixXd rawKernelMaps(const cv::Mat& image, const cv::Mat& mask = cv::Mat()) const;
-
-  /// Multiply-adds per frame of compute() for a width x height input (after resizing),
-  /// counted as 2 flops each: filters, attributes, separable map, projection.
-  double flopsPerFrame(int width, int height) const;
+ protected:
+  const GridParams& grid() const override { return params_.grid; }
+  ConvertedImage convert(const cv::Mat& image, const cv::Mat& mask) const override;
+  void describe(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches,
+                Eigen::MatrixXf& values) const override;
+  Eigen::MatrixXd kernelMaps(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches) const override;
+  /// Filters, attributes, separable map, projection.
+  double multiplyAdds(int width, int height, const std::vector<core::GridPatch>& grid_patches) const override;
+  void planProjection() override;
 
  private:
-  void rebuild();
   GradientKDESParams params_;
-  std::shared_ptr<const core::KernelPCAProjection> projection_;
   std::shared_ptr<const detail::FactorPlan> plan_;
 };
 
-/// The joint basis' factor Gram matrices in learnKernelPCAKronecker order (orientation
-/// factor(s) first, then vertical and horizontal spatial factors).
+/// \brief The joint basis' factor Gram matrices in learnKernelPCAKronecker order
+/// (orientation factor(s) first, then vertical and horizontal spatial factors).
+/// \param params  checked (std::invalid_argument)
 std::vector<Eigen::MatrixXd> gradientBasisFactors(const GradientKDESParams& params);
 
 }  // namespace kdes::image

@@ -15,13 +15,16 @@
 // Since p_z takes 256 values, the map is computed through per-pattern tables: the
 // spatially weighted pattern histogram of the patch times Q = E (I (x) K_pattern)
 // (or, for the learned Kronecker projection, its few needed columns).
+//
+// Input: CV_16UC1 depth (mm) or CV_8UC3 colour (BGR), converted by convertToScalar()
+// (input_conversion.h). compute(), the mask and the output: dense_image_kdes.h.
 #include <Eigen/Core>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "kdes/core/kpca.h"
-#include "kdes/core/local_descriptors.h"
-#include "kdes/image/common.h"
+#include "kdes/image/dense_image_kdes.h"
 
 namespace kdes::image {
 
@@ -29,61 +32,69 @@ namespace detail {
 struct PatternPlan;
 }
 
+/// \brief Parameters of LBPKDES (package defaults).
 struct LBPKDESParams {
   GridParams grid;                ///< 16 x 16 patches every 8 px
   WeightNormalization weights = WeightNormalization::Package;
   double contrast = 0.8;          ///< package
   double paper_epsilon = 1e-4;    ///< paper variant (assumed value)
   double gamma_b = 3.0;           ///< package kparam(1:8): exp(-3 Hamming distance)
-  int spatial_grid = 5;
-  double gamma_s = 3.0;
-  int dim = 200;
+  int spatial_grid = 5;           ///< 5 x 5 over [0, 1]^2
+  double gamma_s = 3.0;           ///< spatial kernel width
+  int dim = 200;                  ///< descriptor dimension
   core::KpcaNormalization normalization = core::KpcaNormalization::Package;
   ResizeRule resize;              ///< colour input only
 };
 
-class LBPKDES {
+/// \brief Local binary pattern kernel descriptor of a depth map or of a colour crop's
+/// intensity (see the header comment). compute(), setProjection() (e.g. the golden
+/// reference's regenerated lbpkdes eigvectors: its LBP eigenspace is degenerate, so a
+/// learned basis is only equal up to rotations) and rawKernelMaps(): DenseImageKDES.
+class LBPKDES : public DenseImageKDES {
  public:
   static constexpr int kPatterns = 256;
 
+  /// \param params  checked (std::invalid_argument); the projection is learned, or
+  ///                fetched from the process-wide cache
   explicit LBPKDES(const LBPKDESParams& params = {});
-  ~LBPKDES();
+  ~LBPKDES() override;
   LBPKDES(const LBPKDES&);
   LBPKDES& operator=(const LBPKDES&);
 
+  /// \brief The parameters in use.
   const LBPKDESParams& params() const { return params_; }
+  /// \brief Replaces the parameters and re-derives (or fetches from the cache) the projection.
   void setParams(const LBPKDESParams& params);
 
-  /// Uses an explicit projection (dim x 6400), e.g. the golden reference's regenerated
-  /// lbpkdes eigvectors (its LBP eigenspace is degenerate, so a learned basis is only
-  /// equal up to rotations). Precomputes E (I (x) K_pattern). Not thread-safe against
-  /// concurrent compute().
-  void setProjection(const Eigen::MatrixXd& E);
-  const core::KernelPCAProjection& projection() const { return *projection_; }
-  int basisSize() const { return kPatterns * params_.spatial_grid * params_.spatial_grid; }
+  /// \brief 256 patterns x spatial (25): 6400.
+  int basisSize() const override { return kPatterns * params_.spatial_grid * params_.spatial_grid; }
 
-  /// image: CV_16UC1 depth (mm) or CV_8UC3 colour (BGR); mask as in common.h.
-  void compute(const cv::Mat& image, const cv::Mat& mask, LocalDescriptors& out) const;
-  LocalDescriptors compute(const cv::Mat& image, const cv::Mat& mask = cv::Mat()) const;
-
-  /// Un-projected kernel maps (6400 x patches, double).
-  Eigen::MatrixXd rawKernelMaps(const cv::Mat& image, const cv::Mat& mask = cv::Mat()) const;
-
-  /// Per pixel pattern (CV_8UC1) and standard deviation (CV_64FC1) of a prepared CV_64FC1
-  /// image: the attributes every map is built from.
+  /// \brief Per pixel pattern and standard deviation of a converted image: the attributes
+  /// every map is built from.
+  /// \param values   CV_64FC1 (as convertToScalar() gives)
+  /// \param pattern  out: CV_8UC1 pattern p_z
+  /// \param stddev   out: CV_64FC1 standard deviation s_z
   static void patterns(const cv::Mat& values, cv::Mat& pattern, cv::Mat& stddev);
 
-  double flopsPerFrame(int width, int height) const;
+ protected:
+  const GridParams& grid() const override { return params_.grid; }
+  ConvertedImage convert(const cv::Mat& image, const cv::Mat& mask) const override;
+  void describe(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches,
+                Eigen::MatrixXf& values) const override;
+  Eigen::MatrixXd kernelMaps(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches) const override;
+  /// Patterns and standard deviations, histograms, projection.
+  double multiplyAdds(int width, int height, const std::vector<core::GridPatch>& grid_patches) const override;
+  /// Precomputes E (I (x) K_pattern) (its needed columns for a learned projection).
+  void planProjection() override;
 
  private:
-  void rebuild();
   LBPKDESParams params_;
-  std::shared_ptr<const core::KernelPCAProjection> projection_;
   std::shared_ptr<const detail::PatternPlan> plan_;
 };
 
-/// Factor Grams in learnKernelPCAKronecker order: 8 bit factors [[1, e], [e, 1]],
+/// \brief Factor Grams in learnKernelPCAKronecker order: 8 bit factors [[1, e], [e, 1]],
 /// e = exp(-gamma_b), then vertical and horizontal spatial factors.
+/// \param params  checked (std::invalid_argument)
 std::vector<Eigen::MatrixXd> lbpBasisFactors(const LBPKDESParams& params);
 
 }  // namespace kdes::image

@@ -1,29 +1,13 @@
-#include "image_internal.h"
-
-#include <omp.h>
-#if defined(__SSE__)
-#include <xmmintrin.h>
-#endif
+#include "pixel_arrays.h"
 
 #include <cmath>
 #include <stdexcept>
 
+#include "kdes/core/basis.h"
+#include "kdes/core/kernel_map.h"
+#include "kdes/core/kernels.h"
+
 namespace kdes::image::detail {
-
-ComputeScope::ComputeScope() : threads_(omp_get_max_threads()), csr_(0) {
-  omp_set_num_threads(1);
-#if defined(__SSE__)
-  csr_ = _mm_getcsr();
-  _mm_setcsr(csr_ | 0x8040u);  // FTZ | DAZ
-#endif
-}
-
-ComputeScope::~ComputeScope() {
-#if defined(__SSE__)
-  _mm_setcsr(csr_);
-#endif
-  omp_set_num_threads(threads_);
-}
 
 Eigen::ArrayXXd toEigen(const cv::Mat& values) {
   if (values.type() != CV_64FC1) throw std::invalid_argument("toEigen: expected CV_64FC1");
@@ -80,16 +64,23 @@ void gridKernel(const Eigen::ArrayXf& v, double lo, double step, int n, double g
   }
 }
 
-void startOutput(LocalDescriptors& out, const std::vector<core::GridPatch>& patches, int width, int height, int dim) {
-  out.image_width = width;
-  out.image_height = height;
-  const Eigen::Index n = static_cast<Eigen::Index>(patches.size());
-  out.values = Eigen::MatrixXf::Zero(dim, n);
-  out.positions.resize(2, n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    out.positions(0, i) = patches[static_cast<std::size_t>(i)].cx;
-    out.positions(1, i) = patches[static_cast<std::size_t>(i)].cy;
-  }
+Eigen::VectorXd contrastScales(const Eigen::ArrayXXd& weights, const std::vector<core::GridPatch>& patches,
+                               int patch_size, WeightNormalization mode, double contrast, double epsilon) {
+  const Eigen::VectorXd ss = patchSums(weights.square(), patches, patch_size);
+  Eigen::VectorXd s(ss.size());
+  for (Eigen::Index i = 0; i < ss.size(); ++i)
+    s[i] = mode == WeightNormalization::Package ? 1.0 / std::max(std::sqrt(std::max(ss[i], 0.0)), contrast)
+                                                : 1.0 / std::sqrt(std::max(ss[i], 0.0) + epsilon);
+  return s;
+}
+
+Eigen::MatrixXd spatialFactor(int patch_size, int spatial_grid, double gamma_s) {
+  return core::spatialKernel1D(patch_size, core::linspace(0.0, 1.0, spatial_grid), gamma_s);
+}
+
+Eigen::MatrixXd spatialGram(int spatial_grid, double gamma_s) {
+  const Eigen::MatrixXd s = core::linspace(0.0, 1.0, spatial_grid).transpose();
+  return core::gaussianKernel(s, s, gamma_s);
 }
 
 }  // namespace kdes::image::detail

@@ -1,4 +1,4 @@
-#include "kdes/image/common.h"
+#include "kdes/image/input_conversion.h"
 
 #include <cmath>
 #include <opencv2/imgproc.hpp>
@@ -64,43 +64,42 @@ void checkMask(const cv::Mat& mask, int width, int height, const std::string& wh
                                 ", image is " + std::to_string(width) + "x" + std::to_string(height));
 }
 
-ScalarImage prepareScalarImage(const cv::Mat& image, const cv::Mat& mask, const ResizeRule& rule,
-                               const std::string& who) {
-  if (image.empty()) throw std::invalid_argument(who + ": empty image");
-  checkMask(mask, image.cols, image.rows, who);
-  ScalarImage out;
-  if (image.type() == CV_16UC1) {
-    out.values = depthMetres(image);
+namespace {
+
+// The image resized by the rule, and the mask with it (nearest neighbour).
+ConvertedImage resizeWithMask(const cv::Mat& image, const cv::Mat& mask, const ResizeRule& rule) {
+  ConvertedImage out;
+  out.pixels = resizeLikePackage(image, rule);
+  if (!mask.empty() && out.pixels.size() != image.size())
+    cv::resize(mask, out.mask, out.pixels.size(), 0, 0, cv::INTER_NEAREST);
+  else
     out.mask = mask;
-  } else if (image.type() == CV_8UC3) {
-    const cv::Mat resized = resizeLikePackage(image, rule);
-    out.values = greyIntensity(resized);
-    if (!mask.empty() && resized.size() != image.size())
-      cv::resize(mask, out.mask, resized.size(), 0, 0, cv::INTER_NEAREST);
-    else
-      out.mask = mask;
-  } else {
-    throw std::invalid_argument(who + ": expected CV_16UC1 depth (mm) or CV_8UC3 colour (BGR), got type " +
-                                std::to_string(image.type()));
-  }
   return out;
 }
 
-std::vector<core::GridPatch> maskedGrid(int width, int height, const GridParams& grid, const cv::Mat& mask) {
-  std::vector<core::GridPatch> all = core::denseGrid(width, height, grid.patch_size, grid.step);
-  if (mask.empty()) return all;
-  const double need = std::pow(static_cast<double>(grid.patch_size), 1.5);
-  cv::Mat integral;
-  cv::Mat ones = mask != 0;
-  cv::integral(ones / 255, integral, CV_32S);
-  std::vector<core::GridPatch> kept;
-  for (const auto& g : all) {
-    const int x1 = g.x + grid.patch_size, y1 = g.y + grid.patch_size;
-    const int count = integral.at<int>(y1, x1) - integral.at<int>(g.y, x1) - integral.at<int>(y1, g.x) +
-                      integral.at<int>(g.y, g.x);
-    if (count > need) kept.push_back(g);
+}  // namespace
+
+ConvertedImage convertToScalar(const cv::Mat& image, const cv::Mat& mask, const ResizeRule& rule,
+                               const std::string& who) {
+  if (image.empty()) throw std::invalid_argument(who + ": empty image");
+  checkMask(mask, image.cols, image.rows, who);
+  if (image.type() == CV_16UC1) return {depthMetres(image), mask};
+  if (image.type() == CV_8UC3) {
+    ConvertedImage out = resizeWithMask(image, mask, rule);
+    out.pixels = greyIntensity(out.pixels);
+    return out;
   }
-  return kept;
+  throw std::invalid_argument(who + ": expected CV_16UC1 depth (mm) or CV_8UC3 colour (BGR), got type " +
+                              std::to_string(image.type()));
+}
+
+ConvertedImage convertColour(const cv::Mat& image, const cv::Mat& mask, const ResizeRule& rule,
+                             const std::string& who) {
+  if (image.empty()) throw std::invalid_argument(who + ": empty image");
+  if (image.type() != CV_8UC3)
+    throw std::invalid_argument(who + ": expected CV_8UC3 colour (BGR), got type " + std::to_string(image.type()));
+  checkMask(mask, image.cols, image.rows, who);
+  return resizeWithMask(image, mask, rule);
 }
 
 }  // namespace kdes::image
