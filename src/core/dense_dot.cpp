@@ -1,10 +1,7 @@
 // Float32-by-float64 dot products and axpy, runtime-dispatched AVX2/FMA (see dense_dot.h).
 #include "kdes/core/dense_dot.h"
 
-#if defined(__x86_64__) || defined(__i386__)
-#include <immintrin.h>
-#define KDES_DENSE_DOT_X86 1
-#endif
+#include "simd.h"
 
 namespace kdes::core {
 namespace {
@@ -37,14 +34,14 @@ double sqnormGeneric(const float* x, std::size_t n) {
   return s0 + s1;
 }
 
-#ifdef KDES_DENSE_DOT_X86
-__attribute__((target("avx2,fma"))) inline double hsum(__m256d v) {
+#ifdef KDES_SIMD_X86
+KDES_TARGET_AVX2_FMA inline double hsum(__m256d v) {
   const __m128d lo = _mm256_castpd256_pd128(v), hi = _mm256_extractf128_pd(v, 1);
   const __m128d s = _mm_add_pd(lo, hi);
   return _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)));
 }
 
-__attribute__((target("avx2,fma"))) double dotAvx2(const float* x, const double* w, std::size_t n) {
+KDES_TARGET_AVX2_FMA double dotAvx2(const float* x, const double* w, std::size_t n) {
   __m256d a0 = _mm256_setzero_pd(), a1 = _mm256_setzero_pd(), a2 = _mm256_setzero_pd(), a3 = _mm256_setzero_pd();
   std::size_t k = 0;
   for (; k + 16 <= n; k += 16) {
@@ -60,7 +57,7 @@ __attribute__((target("avx2,fma"))) double dotAvx2(const float* x, const double*
   return s;
 }
 
-__attribute__((target("avx2,fma"))) void axpyAvx2(double a, const float* x, double* w, std::size_t n) {
+KDES_TARGET_AVX2_FMA void axpyAvx2(double a, const float* x, double* w, std::size_t n) {
   const __m256d av = _mm256_set1_pd(a);
   std::size_t k = 0;
   for (; k + 8 <= n; k += 8) {
@@ -72,7 +69,7 @@ __attribute__((target("avx2,fma"))) void axpyAvx2(double a, const float* x, doub
   for (; k < n; ++k) w[k] += a * static_cast<double>(x[k]);
 }
 
-__attribute__((target("avx2,fma"))) double sqnormAvx2(const float* x, std::size_t n) {
+KDES_TARGET_AVX2_FMA double sqnormAvx2(const float* x, std::size_t n) {
   __m256d a0 = _mm256_setzero_pd(), a1 = _mm256_setzero_pd();
   std::size_t k = 0;
   for (; k + 8 <= n; k += 8) {
@@ -86,39 +83,28 @@ __attribute__((target("avx2,fma"))) double sqnormAvx2(const float* x, std::size_
   return s;
 }
 
-bool detectAvx2() {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-}
 #endif
 
 }  // namespace
 
-bool denseDotUsesAvx2() {
-#ifdef KDES_DENSE_DOT_X86
-  static const bool avx2 = detectAvx2();
-  return avx2;
-#else
-  return false;
-#endif
-}
+bool denseDotUsesAvx2() { return simd::haveAvx2Fma(); }
 
 double dotFloatDouble(const float* x, const double* w, std::size_t n) {
-#ifdef KDES_DENSE_DOT_X86
+#ifdef KDES_SIMD_X86
   if (denseDotUsesAvx2()) return dotAvx2(x, w, n);
 #endif
   return dotGeneric(x, w, n);
 }
 
 void axpyFloatDouble(double a, const float* x, double* w, std::size_t n) {
-#ifdef KDES_DENSE_DOT_X86
+#ifdef KDES_SIMD_X86
   if (denseDotUsesAvx2()) return axpyAvx2(a, x, w, n);
 #endif
   axpyGeneric(a, x, w, n);
 }
 
 double squaredNormFloat(const float* x, std::size_t n) {
-#ifdef KDES_DENSE_DOT_X86
+#ifdef KDES_SIMD_X86
   if (denseDotUsesAvx2()) return sqnormAvx2(x, n);
 #endif
   return sqnormGeneric(x, n);

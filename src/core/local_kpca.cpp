@@ -6,6 +6,8 @@
 #include <limits>
 #include <vector>
 
+#include "simd.h"
+
 namespace kdes::core {
 
 namespace {
@@ -32,7 +34,7 @@ int pairIndex(int i, int j) {
   return d * (d + 1) / 2 + (d - i);
 }
 
-__attribute__((target_clones("avx2", "default"))) void accumulateMoments(const Eigen::Matrix3Xd& S, double gamma,
+KDES_CLONES_AVX2 void accumulateMoments(const Eigen::Matrix3Xd& S, double gamma,
                                                                          int D2, const int* kbase, double* mu) {
   const int n_pairs = (D2 + 1) * (D2 + 2) / 2;
   // t is zero padded to a multiple of 4 and each row of mu has room for its length rounded

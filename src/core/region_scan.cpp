@@ -4,10 +4,7 @@
 #include <cmath>
 #include <cstddef>
 
-#if defined(__x86_64__) || defined(__i386__)
-#include <immintrin.h>
-#define KDES_SCAN_X86 1
-#endif
+#include "simd.h"
 
 namespace kdes::core {
 
@@ -39,8 +36,8 @@ void scanScalar(const RegionScanGrid& g, const double* p0, const Ball& ball, int
   }
 }
 
-#ifdef KDES_SCAN_X86
-__attribute__((target("avx2"))) void scanAvx2(const RegionScanGrid& g, const double* p0,
+#ifdef KDES_SIMD_X86
+KDES_TARGET_AVX2 void scanAvx2(const RegionScanGrid& g, const double* p0,
                                               const Ball& ball, int cmin, int cmax, int rmin,
                                               int rmax, std::vector<int>& region,
                                               std::vector<float>& sqr_dist) {
@@ -76,10 +73,6 @@ __attribute__((target("avx2"))) void scanAvx2(const RegionScanGrid& g, const dou
   }
 }
 
-bool haveAvx2() {
-  static const bool ok = __builtin_cpu_supports("avx2");
-  return ok;
-}
 #endif
 
 }  // namespace
@@ -87,8 +80,8 @@ bool haveAvx2() {
 void scanRegion(const RegionScanGrid& g, const double p0[3], double radius, int cmin, int cmax,
                 int rmin, int rmax, std::vector<int>& region, std::vector<float>& sqr_dist) {
   const Ball ball(radius);
-#ifdef KDES_SCAN_X86
-  if (haveAvx2()) {
+#ifdef KDES_SIMD_X86
+  if (simd::haveAvx2()) {
     scanAvx2(g, p0, ball, cmin, cmax, rmin, rmax, region, sqr_dist);
     return;
   }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "simd.h"
+
 namespace kdes::core {
 
 namespace {
@@ -11,7 +13,7 @@ namespace {
 // out[k] += sum_m w[m] table[m][k] over the touched node range; the inner loop over k is
 // a plain axpy, vectorised (AVX2 clone where available, identical results either way
 // because no sum is reassociated).
-__attribute__((target_clones("avx2", "default"))) void weightedRows(const float* table, int dim,
+KDES_CLONES_AVX2 void weightedRows(const float* table, int dim,
                                                                     const double* w, int m0, int m1,
                                                                     double* acc) {
   for (int m = m0; m < m1; ++m) {

@@ -10,36 +10,13 @@
 
 #include <Eigen/Eigenvalues>
 
-#if defined(__x86_64__) || defined(__i386__)
-#include <immintrin.h>
-#define KDES_SPIN_X86 1
-#endif
+#include "simd.h"
 
 namespace kdes::core {
 
 namespace {
 
-// exp(x) for x <= 0 in float, branch-free so loops over it vectorise: x = k ln2 + r,
-// |r| <= ln2 / 2, degree-6 Taylor polynomial of exp(r) (relative error < 2e-7), 2^k via
-// the exponent bits. Inputs below -87 return 0.
-inline float expNonPositive(float x) {
-  x = x < -87.f ? -87.f : x;
-  // Round to nearest with the 1.5 * 2^23 trick (vectorises without SSE4.1).
-  const float kf = (x * 1.44269504088896341f + 12582912.f) - 12582912.f;
-  const float r = x - kf * 0.693145751953125f - kf * 1.428606765330187045e-06f;
-  float p = 1.f / 720.f;
-  p = p * r + 1.f / 120.f;
-  p = p * r + 1.f / 24.f;
-  p = p * r + 1.f / 6.f;
-  p = p * r + 0.5f;
-  p = p * r + 1.f;
-  p = p * r + 1.f;
-  const int ki = static_cast<int>(kf);
-  std::uint32_t bits = static_cast<std::uint32_t>(ki + 127) << 23;
-  float scale;
-  std::memcpy(&scale, &bits, sizeof scale);
-  return p * scale;
-}
+using simd::expNonPositive;
 
 // row[p] = expNonPositive(-g * (v[p] - c)^2), p < n. The AVX2 version performs the same
 // float operations in the same order (no FMA), so both give identical values.
@@ -50,43 +27,21 @@ void gaussRowScalar(const float* v, float c, float g, int n, float* row) {
   }
 }
 
-#ifdef KDES_SPIN_X86
-__attribute__((target("avx2"))) void gaussRowAvx2(const float* v, float c, float g, int n, float* row) {
-  const __m256 vc = _mm256_set1_ps(c), vng = _mm256_set1_ps(-g), lo = _mm256_set1_ps(-87.f);
-  const __m256 log2e = _mm256_set1_ps(1.44269504088896341f), magic = _mm256_set1_ps(12582912.f);
-  const __m256 ln2a = _mm256_set1_ps(0.693145751953125f), ln2b = _mm256_set1_ps(1.428606765330187045e-06f);
-  const __m256 c6 = _mm256_set1_ps(1.f / 720.f), c5 = _mm256_set1_ps(1.f / 120.f), c4 = _mm256_set1_ps(1.f / 24.f),
-               c3 = _mm256_set1_ps(1.f / 6.f), c2 = _mm256_set1_ps(0.5f), one = _mm256_set1_ps(1.f);
-  const __m256i bias = _mm256_set1_epi32(127);
+#ifdef KDES_SIMD_X86
+KDES_TARGET_AVX2 void gaussRowAvx2(const float* v, float c, float g, int n, float* row) {
+  const __m256 vc = _mm256_set1_ps(c), vng = _mm256_set1_ps(-g);
   int p = 0;
   for (; p + 8 <= n; p += 8) {
     const __m256 d = _mm256_sub_ps(_mm256_loadu_ps(v + p), vc);
-    __m256 x = _mm256_mul_ps(_mm256_mul_ps(vng, d), d);
-    x = _mm256_max_ps(lo, x);  // x < -87 ? -87 : x (x itself when NaN, as the scalar code)
-    const __m256 kf = _mm256_sub_ps(_mm256_add_ps(_mm256_mul_ps(x, log2e), magic), magic);
-    const __m256 r = _mm256_sub_ps(_mm256_sub_ps(x, _mm256_mul_ps(kf, ln2a)), _mm256_mul_ps(kf, ln2b));
-    __m256 q = c6;
-    q = _mm256_add_ps(_mm256_mul_ps(q, r), c5);
-    q = _mm256_add_ps(_mm256_mul_ps(q, r), c4);
-    q = _mm256_add_ps(_mm256_mul_ps(q, r), c3);
-    q = _mm256_add_ps(_mm256_mul_ps(q, r), c2);
-    q = _mm256_add_ps(_mm256_mul_ps(q, r), one);
-    q = _mm256_add_ps(_mm256_mul_ps(q, r), one);
-    const __m256i e = _mm256_slli_epi32(_mm256_add_epi32(_mm256_cvttps_epi32(kf), bias), 23);
-    _mm256_storeu_ps(row + p, _mm256_mul_ps(q, _mm256_castsi256_ps(e)));
+    _mm256_storeu_ps(row + p, simd::expNonPositive8(_mm256_mul_ps(_mm256_mul_ps(vng, d), d)));
   }
   gaussRowScalar(v + p, c, g, n - p, row + p);
-}
-
-bool haveAvx2() {
-  static const bool ok = __builtin_cpu_supports("avx2");
-  return ok;
 }
 #endif
 
 void gaussRow(const float* v, float c, float g, int n, float* row) {
-#ifdef KDES_SPIN_X86
-  if (haveAvx2()) {
+#ifdef KDES_SIMD_X86
+  if (simd::haveAvx2()) {
     gaussRowAvx2(v, c, g, n, row);
     return;
   }
@@ -94,7 +49,7 @@ void gaussRow(const float* v, float c, float g, int n, float* row) {
   gaussRowScalar(v, c, g, n, row);
 }
 
-__attribute__((target_clones("avx2", "default"))) void kernelRows(
+KDES_CLONES_AVX2 void kernelRows(
     const float* sb, const float* cb, const float* eta, const float* zeta, int n, const float* sin_t,
     const float* cos_t, int na, float ga, const float* xs, int nx, const float* ys, int ny, float gs, float* a,
     float* s) {
@@ -120,7 +75,7 @@ __attribute__((target_clones("avx2", "default"))) void kernelRows(
 }
 
 // map[j * na + i] += sum_p a[p][i] s[p][j]
-__attribute__((target_clones("avx2", "default"))) void outerSum(const float* a, const float* s, int n, int na,
+KDES_CLONES_AVX2 void outerSum(const float* a, const float* s, int n, int na,
                                                                 int ns, float* map) {
   for (int p = 0; p < n; ++p) {
     const float* ap = a + static_cast<std::size_t>(p) * na;
@@ -134,7 +89,7 @@ __attribute__((target_clones("avx2", "default"))) void outerSum(const float* a, 
 }
 
 // out[k] = sum_m map[m] Et[m][k]
-__attribute__((target_clones("avx2", "default"))) void project(const float* Et, const float* map, int m_size,
+KDES_CLONES_AVX2 void project(const float* Et, const float* map, int m_size,
                                                                int dim, float* out) {
   for (int k = 0; k < dim; ++k) out[k] = 0.f;
   for (int m = 0; m < m_size; ++m) {
@@ -184,10 +139,10 @@ void attributesScalar(const double* p0, const double* n0, const float* P, const 
                     eta + k, zeta + k);
 }
 
-#ifdef KDES_SPIN_X86
+#ifdef KDES_SIMD_X86
 // Four points per step in double lanes: the same IEEE operations per point (sqrt and
 // division are correctly rounded in SIMD too; no FMA), so identical values.
-__attribute__((target("avx2"))) void attributesAvx2(const double* p0, const double* n0, const float* P,
+KDES_TARGET_AVX2 void attributesAvx2(const double* p0, const double* n0, const float* P,
                                                     const float* N, int n, float* sb, float* cb, float* eta,
                                                     float* zeta) {
   const __m256d p0x = _mm256_set1_pd(p0[0]), p0y = _mm256_set1_pd(p0[1]), p0z = _mm256_set1_pd(p0[2]);
@@ -240,8 +195,8 @@ void spinAttributes(const double* p0, const double* n0, const float* points, con
   out.cos_beta.resize(static_cast<std::size_t>(n));
   out.eta.resize(static_cast<std::size_t>(n));
   out.zeta.resize(static_cast<std::size_t>(n));
-#ifdef KDES_SPIN_X86
-  if (haveAvx2()) {
+#ifdef KDES_SIMD_X86
+  if (simd::haveAvx2()) {
     attributesAvx2(p0, n0, points, normals, n, out.sin_beta.data(), out.cos_beta.data(), out.eta.data(),
                    out.zeta.data());
     return;
@@ -386,9 +341,9 @@ void transposeAlphaScalar(const float* scratch, int p_begin, int n, int n_alpha,
   }
 }
 
-#ifdef KDES_SPIN_X86
+#ifdef KDES_SIMD_X86
 // 8 x 8 blocks transposed in registers (pure data movement).
-__attribute__((target("avx2"))) void transposeAlphaAvx2(const float* scratch, int n, int n_alpha, float* alpha) {
+KDES_TARGET_AVX2 void transposeAlphaAvx2(const float* scratch, int n, int n_alpha, float* alpha) {
   const std::size_t S = static_cast<std::size_t>(alphaStride(n_alpha)), N = static_cast<std::size_t>(n);
   int p0 = 0;
   for (; p0 + 8 <= n; p0 += 8) {
@@ -423,8 +378,8 @@ __attribute__((target("avx2"))) void transposeAlphaAvx2(const float* scratch, in
 #endif
 
 void transposeAlpha(const float* scratch, int n, int n_alpha, float* alpha) {
-#ifdef KDES_SPIN_X86
-  if (haveAvx2()) {
+#ifdef KDES_SIMD_X86
+  if (simd::haveAvx2()) {
     transposeAlphaAvx2(scratch, n, n_alpha, alpha);
     return;
   }
@@ -438,7 +393,7 @@ void transposeAlpha(const float* scratch, int n, int n_alpha, float* alpha) {
 // (rows of n floats in `scratch`, max(2 nx + 2 ny, n_alpha rounded up to 8) n of them; the scratch first
 // holds alpha point-major), so they vectorise across points;
 // each value is computed with the same operations in the same order as point by point.
-__attribute__((target_clones("avx2", "default"))) void factorRows(
+KDES_CLONES_AVX2 void factorRows(
     const float* sb, const float* cb, const float* eta, const float* zeta, int n, const float* table, int n_alpha,
     int intervals, const float* xs, int nx, const float* ys, int ny, float gs, const float* ueta, const float* uzeta,
     const int* pair_eta, const int* pair_zeta, int n_pairs, float* alpha, float* sigma, float* scratch) {
@@ -500,7 +455,7 @@ __attribute__((target_clones("avx2", "default"))) void factorRows(
 
 // coords[s] = sum_p alpha[sa[s]][p] sigma[sp[s]][p], 16 partial sums (vectorisable
 // without reassociation), combined in double.
-__attribute__((target_clones("avx2", "default"))) void supportDots(const float* alpha, const float* sigma, int n,
+KDES_CLONES_AVX2 void supportDots(const float* alpha, const float* sigma, int n,
                                                                    const int* sa, const int* sp, int ns, float* coords) {
   for (int s = 0; s < ns; ++s) {
     const float* a = alpha + static_cast<std::size_t>(sa[s]) * n;

@@ -8,10 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-#if defined(__x86_64__) || defined(__i386__)
-#include <immintrin.h>
-#define KDES_CORE_X86 1
-#endif
+#include "simd.h"
 
 namespace kdes::core {
 
@@ -57,13 +54,13 @@ void BandWindowGrid::momentsScalar(int row, int col, double band_fraction, Windo
   }
 }
 
-#ifdef KDES_CORE_X86
+#ifdef KDES_SIMD_X86
 namespace {
 
 // Four centres (row, col + l), l = 0..3: lane l of every vector belongs to centre l. The
 // window column offset d runs over -w..w for all lanes at once, so lane l reads pixel
 // col + l + d: four consecutive pixels, one unaligned load. Masked pixels contribute +0.0.
-__attribute__((target("avx2"))) void moments4Avx2(const float* X, const float* Y, const float* Z,
+KDES_TARGET_AVX2 void moments4Avx2(const float* X, const float* Y, const float* Z,
                                                   const double* B, std::size_t stride, int pad,
                                                   int H, int w, int row, int col,
                                                   double band_fraction, WindowMoments* out) {
@@ -120,18 +117,14 @@ __attribute__((target("avx2"))) void moments4Avx2(const float* X, const float* Y
   }
 }
 
-bool haveAvx2() {
-  static const bool ok = __builtin_cpu_supports("avx2");
-  return ok;
-}
 
 }  // namespace
 #endif
 
 void BandWindowGrid::moments(int row, int col, int lanes, double band_fraction,
                              WindowMoments* out) const {
-#ifdef KDES_CORE_X86
-  if (lanes > 1 && haveAvx2()) {
+#ifdef KDES_SIMD_X86
+  if (lanes > 1 && simd::haveAvx2()) {
     WindowMoments tmp[4];
     moments4Avx2(x_.data(), y_.data(), z_.data(), b_.data(), stride_, pad_, H_, w_, row, col,
                  band_fraction, tmp);

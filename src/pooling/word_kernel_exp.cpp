@@ -5,10 +5,7 @@
 #include <cstdint>
 #include <cstring>
 
-#if defined(__x86_64__) || defined(__i386__)
-#include <immintrin.h>
-#define KDES_POOLING_X86 1
-#endif
+#include "../core/simd.h"
 
 namespace kdes::pooling::detail {
 namespace {
@@ -28,31 +25,10 @@ int columnGeneric(float* c, const float* n, float xn, float gamma, std::size_t K
   return firstArgmax(c, K);
 }
 
-#ifdef KDES_POOLING_X86
-// Cephes expf: exp(x) = 2^n exp(r), r = x - n ln2 (ln2 split in two for exactness).
-__attribute__((target("avx2,fma"))) inline __m256 exp256(__m256 x) {
-  const __m256 lo = _mm256_set1_ps(-87.3f);
-  x = _mm256_max_ps(x, lo);
-  const __m256 log2e = _mm256_set1_ps(1.44269504088896341f);
-  const __m256 ln2_hi = _mm256_set1_ps(0.693359375f), ln2_lo = _mm256_set1_ps(-2.12194440e-4f);
-  const __m256 fn = _mm256_round_ps(_mm256_mul_ps(x, log2e), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
-  __m256 r = _mm256_fnmadd_ps(fn, ln2_hi, x);
-  r = _mm256_fnmadd_ps(fn, ln2_lo, r);
-  __m256 p = _mm256_set1_ps(1.9875691500e-4f);
-  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(1.3981999507e-3f));
-  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(8.3334519073e-3f));
-  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(4.1665795894e-2f));
-  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(1.6666665459e-1f));
-  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(5.0000001201e-1f));
-  const __m256 r2 = _mm256_mul_ps(r, r);
-  p = _mm256_fmadd_ps(p, r2, _mm256_add_ps(r, _mm256_set1_ps(1.f)));
-  // 2^n: n in [-126, 0] here, so (n + 127) << 23 is a normal float.
-  const __m256i e = _mm256_slli_epi32(_mm256_add_epi32(_mm256_cvtps_epi32(fn), _mm256_set1_epi32(127)), 23);
-  return _mm256_mul_ps(p, _mm256_castsi256_ps(e));
-}
+#ifdef KDES_SIMD_X86
+using simd::expCephes8;
 
-__attribute__((target("avx2,fma"))) int columnAvx2(float* c, const float* n, float xn, float gamma,
-                                                   std::size_t K) {
+KDES_TARGET_AVX2_FMA int columnAvx2(float* c, const float* n, float xn, float gamma, std::size_t K) {
   const __m256 vxn = _mm256_set1_ps(xn), vg = _mm256_set1_ps(-gamma), two = _mm256_set1_ps(2.f),
                zero = _mm256_setzero_ps();
   __m256 vbest = _mm256_set1_ps(-1.f);
@@ -63,7 +39,7 @@ __attribute__((target("avx2,fma"))) int columnAvx2(float* c, const float* n, flo
   for (; k + 8 <= K; k += 8) {
     const __m256 d2 = _mm256_max_ps(
         _mm256_fnmadd_ps(two, _mm256_loadu_ps(c + k), _mm256_add_ps(_mm256_loadu_ps(n + k), vxn)), zero);
-    const __m256 v = exp256(_mm256_mul_ps(d2, vg));
+    const __m256 v = expCephes8(_mm256_mul_ps(d2, vg));
     _mm256_storeu_ps(c + k, v);
     // Strictly greater keeps the first maximum of each lane.
     const __m256 gt = _mm256_cmp_ps(v, vbest, _CMP_GT_OQ);
@@ -90,7 +66,7 @@ __attribute__((target("avx2,fma"))) int columnAvx2(float* c, const float* n, flo
     std::memcpy(tn, n + k, rest * sizeof(float));
     const __m256 d2 = _mm256_max_ps(
         _mm256_fnmadd_ps(two, _mm256_load_ps(tc), _mm256_add_ps(_mm256_load_ps(tn), vxn)), zero);
-    _mm256_store_ps(tc, exp256(_mm256_mul_ps(d2, vg)));
+    _mm256_store_ps(tc, expCephes8(_mm256_mul_ps(d2, vg)));
     std::memcpy(c + k, tc, rest * sizeof(float));
     for (std::size_t t = 0; t < rest; ++t)
       if (tc[t] > best_v) {
@@ -101,26 +77,15 @@ __attribute__((target("avx2,fma"))) int columnAvx2(float* c, const float* n, flo
   return best;
 }
 
-bool detectAvx2() {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-}
 #endif
 
 }  // namespace
 
-bool wordKernelExpUsesAvx2() {
-#ifdef KDES_POOLING_X86
-  static const bool avx2 = detectAvx2();
-  return avx2;
-#else
-  return false;
-#endif
-}
+bool wordKernelExpUsesAvx2() { return simd::haveAvx2Fma(); }
 
 int wordKernelColumn(float* c, const float* word_sqnorms, float xn, float gamma, std::size_t K) {
   if (K == 0) return 0;
-#ifdef KDES_POOLING_X86
+#ifdef KDES_SIMD_X86
   if (wordKernelExpUsesAvx2()) return columnAvx2(c, word_sqnorms, xn, gamma, K);
 #endif
   return columnGeneric(c, word_sqnorms, xn, gamma, K);

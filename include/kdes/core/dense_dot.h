@@ -3,7 +3,7 @@
 // the inner loops of the in-place linear SVM (learning/dual_cd_svm.h), where a feature
 // row stays float32 where it is and the weights are double (as liblinear keeps them).
 //
-// On CPUs with AVX2 and FMA (checked once at run time with __builtin_cpu_supports) the
+// On CPUs with AVX2 and FMA (checked once at run time, src/core/simd.h) the
 // loops use 256-bit instructions: 8 floats widened to two 4-double vectors, fused
 // multiply-add into four accumulators. The file includes no PCL header and is compiled
 // without -m flags: only the AVX2 functions carry __attribute__((target("avx2,fma"))).
