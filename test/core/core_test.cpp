@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <set>
@@ -215,4 +216,64 @@ TEST(Sampling, DeterministicDistinctSorted) {
   const double u = SeededRng(11).uniform();
   EXPECT_GE(u, 0.0);
   EXPECT_LT(u, 1.0);
+}
+
+// The two modes against textbook forms of their algorithms on the same generator: the
+// Sorted mode is the partial Fisher-Yates shuffle of a fresh identity array, then sorted;
+// the Floyd mode is Floyd's algorithm with a std::set, in generation order. One sampler
+// per mode is reused across calls of every size, so leftover workspace would show.
+namespace {
+
+std::vector<int> shuffleReference(int n, int k, std::uint64_t seed) {
+  std::vector<int> idx(static_cast<std::size_t>(std::max(n, 0)));
+  for (int v = 0; v < n; ++v) idx[static_cast<std::size_t>(v)] = v;
+  if (k >= n) return idx;
+  if (k <= 0) return {};
+  SeededRng rng(seed);
+  for (int i = 0; i < k; ++i)
+    std::swap(idx[static_cast<std::size_t>(i)],
+              idx[static_cast<std::size_t>(i + static_cast<int>(rng.below(static_cast<std::uint64_t>(n - i))))]);
+  idx.resize(static_cast<std::size_t>(k));
+  std::sort(idx.begin(), idx.end());
+  return idx;
+}
+
+std::vector<int> floydReference(int n, int k, std::uint64_t seed) {
+  std::vector<int> out;
+  if (n <= 0 || k <= 0) return out;
+  if (k >= n) {
+    for (int v = 0; v < n; ++v) out.push_back(v);
+    return out;
+  }
+  SeededRng rng(seed);
+  std::set<int> seen;
+  for (int j = n - k; j < n; ++j) {
+    int t = static_cast<int>(rng.below(static_cast<std::uint64_t>(j) + 1));
+    if (seen.count(t)) t = j;
+    seen.insert(t);
+    out.push_back(t);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(Sampling, ModesDrawTheTextbookSamplesAcrossReuse) {
+  IndexSampler sorted(SampleMode::Sorted), floyd(SampleMode::Floyd);
+  std::vector<int> out;
+  SeededRng sizes(5);
+  for (int trial = 0; trial < 400; ++trial) {
+    const int n = static_cast<int>(sizes.below(3000)) - 2, k = static_cast<int>(sizes.below(400)) - 5;
+    const std::uint64_t seed = deriveSeed(77, static_cast<std::uint64_t>(trial));
+    sorted.sample(n, k, seed, out);
+    EXPECT_EQ(out, shuffleReference(n, k, seed)) << "sorted n " << n << " k " << k;
+    EXPECT_EQ(sampleWithoutReplacement(n, k, seed), out);
+    floyd.sample(n, k, seed, out);
+    EXPECT_EQ(out, floydReference(n, k, seed)) << "floyd n " << n << " k " << k;
+    EXPECT_EQ(sampleWithoutReplacement(n, k, seed, SampleMode::Floyd), out);
+  }
+  // The modes are different algorithms: the same seed gives another set.
+  std::vector<int> f = sampleWithoutReplacement(1000, 50, 3, SampleMode::Floyd);
+  std::sort(f.begin(), f.end());
+  EXPECT_NE(f, sampleWithoutReplacement(1000, 50, 3));
 }

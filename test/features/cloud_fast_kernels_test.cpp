@@ -5,7 +5,7 @@
 //  - DepthNormalEstimation against the original per-pixel loop (normals, curvature), for
 //    every pixel in order and for a scattered index set
 //  - core::scanRegion (the region gather of Size/KPCA/Spin) against the sqrt test
-//  - core::SortedSampler against core::sampleWithoutReplacement
+//  - core::IndexSampler (Sorted) reused against core::sampleWithoutReplacement
 //  - core::spinAttributes against core::spinAttribute
 #include <gtest/gtest.h>
 
@@ -17,7 +17,6 @@
 
 #include "kdes/core/region_scan.h"
 #include "kdes/core/sampling.h"
-#include "kdes/core/sorted_sampler.h"
 #include "kdes/core/spin_kernel.h"
 #include "kdes/core/window_moments.h"
 #include "kdes/features/depth_normals.h"
@@ -231,8 +230,8 @@ TEST(RegionScan, EqualsTheSquareRootTestIncludingTheBoundary) {
   EXPECT_GT(boundary, 5);
 }
 
-TEST(SortedSampler, EqualsSampleWithoutReplacementAcrossReuse) {
-  kdes::core::SortedSampler sampler;
+TEST(IndexSampler, SortedReuseEqualsOneShotSample) {
+  kdes::core::IndexSampler sampler(kdes::core::SampleMode::Sorted);
   std::vector<int> out;
   std::mt19937 rng(9);
   for (int trial = 0; trial < 400; ++trial) {

@@ -1,6 +1,5 @@
 #pragma once
 #include "kdes/core/sampling.h"
-#include "kdes/core/sorted_sampler.h"
 #include "kdes/features/impl/cloud_kdes_base.hpp"
 #include "kdes/features/kpca_shape.h"
 
@@ -33,7 +32,7 @@ void KPCAShape<PointInT, PointOutT>::computeFeature(PointCloudOut& output) {
     std::vector<int> region;
     std::vector<float> sqr;
     Eigen::Matrix3Xd pts;
-    core::SortedSampler sampler;
+    core::IndexSampler sampler(core::SampleMode::Sorted);
     std::vector<int> pick;
 #pragma omp for schedule(dynamic, 4)
     for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(K); ++ii) {

@@ -6,7 +6,6 @@
 #include "kdes/core/basis.h"
 #include "kdes/core/kernels.h"
 #include "kdes/core/sampling.h"
-#include "kdes/core/sparse_sample.h"
 #include "kdes/features/impl/cloud_kdes_base.hpp"
 #include "kdes/features/size_kdes.h"
 
@@ -95,7 +94,7 @@ void SizeKDES<PointInT, PointOutT>::computeFeature(PointCloudOut& output) {
     std::vector<float> d;
     std::vector<int> pick, region;
     std::vector<float> sqr;
-    std::vector<std::uint64_t> bitmap;
+    core::IndexSampler sampler(core::SampleMode::Floyd);
     core::SizeKernelTable::Workspace ws;
 #pragma omp for schedule(dynamic, 8)
     for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(K); ++ii) {
@@ -108,7 +107,7 @@ void SizeKDES<PointInT, PointOutT>::computeFeature(PointCloudOut& output) {
       if (definition_ == SizeDefinition::Package) {
         if (valid.empty()) continue;
         const int n = static_cast<int>(valid.size());
-        core::sampleDistinctFloyd(n, max_points_ == 0 ? n : max_points_, seed, bitmap, pick);
+        sampler.sample(n, max_points_ == 0 ? n : max_points_, seed, pick);
         for (int k : pick) {
           const PointInT& q = surf[valid[k]];
           const float dx = q.x - p0.x, dy = q.y - p0.y, dz = q.z - p0.z;
@@ -118,7 +117,7 @@ void SizeKDES<PointInT, PointOutT>::computeFeature(PointCloudOut& output) {
         this->gatherRegion(i, this->search_radius_, region, sqr);
         if (static_cast<int>(region.size()) < std::max(1, min_points_)) continue;
         const int n = static_cast<int>(region.size());
-        core::sampleDistinctFloyd(n, max_points_ == 0 ? n : max_points_, seed, bitmap, pick);
+        sampler.sample(n, max_points_ == 0 ? n : max_points_, seed, pick);
         for (int k : pick) d.push_back((surf[region[k]].getVector3fMap() - ref).norm());
       }
       if (exact)

@@ -4,7 +4,6 @@
 #include "kdes/core/basis.h"
 #include "kdes/core/kernels.h"
 #include "kdes/core/sampling.h"
-#include "kdes/core/sorted_sampler.h"
 #include "kdes/features/impl/cloud_kdes_base.hpp"
 #include "kdes/features/spin_kdes.h"
 
@@ -96,7 +95,7 @@ void SpinKDES<PointInT, PointNT, PointOutT>::computeFeature(PointCloudOut& outpu
     std::vector<float> sqr, pts, nrm;
     core::SpinAttributes attrs;
     core::SpinKernelMap::Workspace ws;
-    core::SortedSampler sampler;
+    core::IndexSampler sampler(core::SampleMode::Sorted);
     std::vector<int> pick;
 #pragma omp for schedule(dynamic, 4)
     for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(K); ++ii) {
