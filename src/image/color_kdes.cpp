@@ -1,12 +1,13 @@
 #include "kdes/image/color_kdes.h"
 
 #include <cmath>
-#include <sstream>
+#include <ostream>
 #include <stdexcept>
 
 #include "kdes/core/basis.h"
 #include "kdes/core/kernel_map.h"
 #include "kdes/core/kernels.h"
+#include "dense_image_descriptor_impl.h"
 #include "pixel_arrays.h"
 #include "projection_plan.h"
 
@@ -22,10 +23,6 @@ void checkParams(const ColorKDESParams& p) {
     throw std::invalid_argument("ColorKDES: bad basis parameters");
   if (p.nrgb_window < 1 || p.nrgb_window % 2 == 0) throw std::invalid_argument("ColorKDES: nrgb_window must be odd");
   if (!(p.contrast > 0) || !(p.nrgb_divisor > 0)) throw std::invalid_argument("ColorKDES: bad contrast/divisor");
-}
-
-Eigen::MatrixXd spatialFactor(const ColorKDESParams& p) {
-  return detail::spatialFactor(p.grid.patch_size, p.spatial_grid, p.gamma_s);
 }
 
 // Colour channels in R, G, B order as column-major H x W arrays in [0, 1], plus weights.
@@ -107,7 +104,7 @@ Eigen::VectorXd patchScales(const ColorAttributes& a, const std::vector<core::Gr
   const Eigen::Index n = static_cast<Eigen::Index>(patches.size());
   if (p.variant == ColorVariant::RGB)
     return Eigen::VectorXd::Constant(n, 1.0 / (static_cast<double>(p.grid.patch_size) * p.grid.patch_size));
-  return detail::contrastScales(a.weight, patches, p.grid.patch_size, p.weights, p.contrast, p.paper_epsilon);
+  return detail::contrastScalesOf(a.weight, patches, p);
 }
 
 }  // namespace
@@ -120,69 +117,77 @@ std::vector<Eigen::MatrixXd> colorBasisFactors(const ColorKDESParams& p) {
   return {Kc, Kc, Kc, Ks, Ks};
 }
 
-ColorKDES::ColorKDES(const ColorKDESParams& params) : DenseImageKDES(kWho) { setParams(params); }
-ColorKDES::~ColorKDES() = default;
-ColorKDES::ColorKDES(const ColorKDES&) = default;
-ColorKDES& ColorKDES::operator=(const ColorKDES&) = default;
+namespace detail {
 
-void ColorKDES::setParams(const ColorKDESParams& params) {
-  checkParams(params);
-  params_ = params;
-  std::ostringstream key;
-  key.precision(17);
-  key << "color:c" << params_.color_grid << ":gc" << params_.gamma_c << ":s" << params_.spatial_grid << ":gs"
-      << params_.gamma_s;
-  learnProjection(key.str(), [this] { return colorBasisFactors(params_); }, params_.dim, params_.normalization);
-}
+template <>
+struct DescriptorTraits<ColorKDESParams> {
+  using Params = ColorKDESParams;
+  using Plan = FactorPlan;
+  static constexpr const char* kName = kWho;
 
-int ColorKDES::basisSize() const {
-  return params_.color_grid * params_.color_grid * params_.color_grid * params_.spatial_grid * params_.spatial_grid;
-}
+  static void check(const Params& p) { checkParams(p); }
 
-void ColorKDES::planProjection() {
-  const Eigen::MatrixXd Ks = spatialFactor(params_);
-  const int n = params_.color_grid;
-  plan_ = std::make_shared<const detail::FactorPlan>(detail::makeFactorPlan(projection(), {n, n, n}, Ks, Ks));
-}
+  static void writeKey(std::ostream& key, const Params& p) {
+    key << "color:c" << p.color_grid << ":gc" << p.gamma_c << ":s" << p.spatial_grid << ":gs"
+        << p.gamma_s;
+  }
 
-ConvertedImage ColorKDES::convert(const cv::Mat& image, const cv::Mat& mask) const {
-  return convertColour(image, mask, params_.resize, kWho);
-}
+  static std::vector<Eigen::MatrixXd> basisFactors(const Params& p) { return colorBasisFactors(p); }
 
-void ColorKDES::describe(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches,
-                         Eigen::MatrixXf& values) const {
-  const ColorAttributes a = colorAttributes(pixels, params_);
-  const std::vector<Eigen::MatrixXf> raw = colorFactorsFast(pixels, a, params_);
-  const Eigen::VectorXf w = Eigen::Map<const Eigen::VectorXd>(a.weight.data(), a.weight.size()).cast<float>();
-  Eigen::MatrixXf maps;
-  detail::tiledKernelMaps(*plan_, detail::transformFactors(*plan_, raw, w), pixels.cols, pixels.rows, patches,
-                          params_.grid.patch_size, maps);
-  values = detail::projectMaps(*plan_, maps);
-  values *= patchScales(a, patches, params_).cast<float>().asDiagonal();
-}
+  static int basisSize(const Params& p) {
+    return p.color_grid * p.color_grid * p.color_grid * p.spatial_grid * p.spatial_grid;
+  }
 
-Eigen::MatrixXd ColorKDES::kernelMaps(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches) const {
-  const ColorAttributes a = colorAttributes(pixels, params_);
-  const std::vector<Eigen::MatrixXd> f = colorFactors<double>(a, params_);
-  const Eigen::Index P = a.weight.size(), n = params_.color_grid;
-  Eigen::MatrixXd A(n * n * n, P);
-  for (Eigen::Index z = 0; z < P; ++z)
-    for (Eigen::Index ib = 0; ib < n; ++ib)
-      for (Eigen::Index ig = 0; ig < n; ++ig)
-        A.col(z).segment(n * (ig + n * ib), n) = a.weight.data()[z] * f[2](ib, z) * f[1](ig, z) * f[0].col(z);
-  const Eigen::MatrixXd Ks = spatialFactor(params_);
-  Eigen::MatrixXd maps;
-  core::patchKernelMaps<double>(A, pixels.cols, pixels.rows, patches, params_.grid.patch_size, Ks, Ks, maps);
-  maps *= patchScales(a, patches, params_).asDiagonal();
-  return maps;
-}
+  static Plan plan(const core::KernelPCAProjection& projection, const Params& p) {
+    const Eigen::MatrixXd Ks = detail::spatialFactorOf(p);
+    const int n = p.color_grid;
+    return detail::makeFactorPlan(projection, {n, n, n}, Ks, Ks);
+  }
 
-double ColorKDES::multiplyAdds(int width, int height, const std::vector<core::GridPatch>& grid_patches) const {
-  const double P = static_cast<double>(width) * height;
-  const double n = params_.color_grid;
-  double madds = P * (3 * n * n + 2.0 * plan_->attributeRows());
-  if (params_.variant == ColorVariant::NormalizedRGB) madds += P * 2 * params_.nrgb_window * params_.nrgb_window;
-  return madds + detail::tiledMapMadds(*plan_, grid_patches, height, params_.grid.patch_size, params_.grid.step);
-}
+  static ConvertedImage convert(const Params& p, const cv::Mat& image, const cv::Mat& mask) {
+    return convertColour(image, mask, p.resize, kWho);
+  }
+
+  static void describe(const Params& p, const Plan& plan, const cv::Mat& pixels,
+                       const std::vector<core::GridPatch>& patches, Eigen::MatrixXf& values) {
+    const ColorAttributes a = colorAttributes(pixels, p);
+    const std::vector<Eigen::MatrixXf> raw = colorFactorsFast(pixels, a, p);
+    const Eigen::VectorXf w = Eigen::Map<const Eigen::VectorXd>(a.weight.data(), a.weight.size()).cast<float>();
+    Eigen::MatrixXf maps;
+    detail::tiledKernelMaps(plan, detail::transformFactors(plan, raw, w), pixels.cols, pixels.rows, patches,
+                            p.grid.patch_size, maps);
+    values = detail::projectMaps(plan, maps);
+    values *= patchScales(a, patches, p).cast<float>().asDiagonal();
+  }
+
+  static Eigen::MatrixXd kernelMaps(const Params& p, const cv::Mat& pixels, const std::vector<core::GridPatch>& patches) {
+    const ColorAttributes a = colorAttributes(pixels, p);
+    const std::vector<Eigen::MatrixXd> f = colorFactors<double>(a, p);
+    const Eigen::Index P = a.weight.size(), n = p.color_grid;
+    Eigen::MatrixXd A(n * n * n, P);
+    for (Eigen::Index z = 0; z < P; ++z)
+      for (Eigen::Index ib = 0; ib < n; ++ib)
+        for (Eigen::Index ig = 0; ig < n; ++ig)
+          A.col(z).segment(n * (ig + n * ib), n) = a.weight.data()[z] * f[2](ib, z) * f[1](ig, z) * f[0].col(z);
+    const Eigen::MatrixXd Ks = detail::spatialFactorOf(p);
+    Eigen::MatrixXd maps;
+    core::patchKernelMaps<double>(A, pixels.cols, pixels.rows, patches, p.grid.patch_size, Ks, Ks, maps);
+    maps *= patchScales(a, patches, p).asDiagonal();
+    return maps;
+  }
+
+  static double multiplyAdds(const Params& p, const Plan& plan, int width, int height,
+                             const std::vector<core::GridPatch>& grid_patches) {
+    const double P = static_cast<double>(width) * height;
+    const double n = p.color_grid;
+    double madds = P * (3 * n * n + 2.0 * plan.attributeRows());
+    if (p.variant == ColorVariant::NormalizedRGB) madds += P * 2 * p.nrgb_window * p.nrgb_window;
+    return madds + detail::tiledMapMadds(plan, grid_patches, height, p.grid.patch_size, p.grid.step);
+  }
+};
+
+}  // namespace detail
+
+template class DenseImageDescriptor<ColorKDESParams>;
 
 }  // namespace kdes::image

@@ -1,12 +1,13 @@
 #include "kdes/image/gradient_kdes.h"
 
 #include <cmath>
-#include <sstream>
+#include <ostream>
 #include <stdexcept>
 
 #include "kdes/core/basis.h"
 #include "kdes/core/kernel_map.h"
 #include "kdes/core/kernels.h"
+#include "dense_image_descriptor_impl.h"
 #include "pixel_arrays.h"
 #include "projection_plan.h"
 
@@ -127,15 +128,6 @@ std::vector<Eigen::MatrixXf> orientationFactorsFast(const Gradients& g, const Gr
   return f;
 }
 
-Eigen::MatrixXd spatialFactor(const GradientKDESParams& p) {
-  return detail::spatialFactor(p.grid.patch_size, p.spatial_grid, p.gamma_s);
-}
-
-Eigen::VectorXd patchScales(const Eigen::ArrayXXd& mag, const std::vector<core::GridPatch>& patches,
-                            const GradientKDESParams& p) {
-  return detail::contrastScales(mag, patches, p.grid.patch_size, p.weights, p.contrast, p.paper_epsilon);
-}
-
 }  // namespace
 
 std::vector<Eigen::MatrixXd> gradientBasisFactors(const GradientKDESParams& p) {
@@ -156,79 +148,85 @@ std::vector<Eigen::MatrixXd> gradientBasisFactors(const GradientKDESParams& p) {
   return f;
 }
 
-GradientKDES::GradientKDES(const GradientKDESParams& params) : DenseImageKDES(kWho) {
-  setParams(params);
-}
-GradientKDES::~GradientKDES() = default;
-GradientKDES::GradientKDES(const GradientKDES&) = default;
-GradientKDES& GradientKDES::operator=(const GradientKDES&) = default;
+namespace detail {
 
-void GradientKDES::setParams(const GradientKDESParams& params) {
-  checkParams(params);
-  params_ = params;
-  std::ostringstream key;
-  key.precision(17);
-  key << "gradient:" << (params_.orientation_basis == OrientationBasis::Grid ? "grid" : "circle") << ":"
-      << params_.orientation_grid << ":" << params_.circle_points << ":go" << params_.gamma_o << ":s"
-      << params_.spatial_grid << ":gs" << params_.gamma_s;
-  learnProjection(key.str(), [this] { return gradientBasisFactors(params_); }, params_.dim, params_.normalization);
-}
+template <>
+struct DescriptorTraits<GradientKDESParams> {
+  using Params = GradientKDESParams;
+  using Plan = FactorPlan;
+  static constexpr const char* kName = kWho;
 
-int GradientKDES::basisSize() const {
-  int n = 1;
-  for (int s : attributeSizes(params_)) n *= s;
-  return n * params_.spatial_grid * params_.spatial_grid;
-}
+  static void check(const Params& p) { checkParams(p); }
 
-void GradientKDES::planProjection() {
-  const Eigen::MatrixXd Ks = spatialFactor(params_);
-  plan_ = std::make_shared<const detail::FactorPlan>(detail::makeFactorPlan(projection(), attributeSizes(params_), Ks, Ks));
-}
-
-ConvertedImage GradientKDES::convert(const cv::Mat& image, const cv::Mat& mask) const {
-  return convertToScalar(image, mask, params_.resize, kWho);
-}
-
-void GradientKDES::describe(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches,
-                            Eigen::MatrixXf& values) const {
-  const Gradients g = gradients(detail::toEigen(pixels), params_);
-  const std::vector<Eigen::MatrixXf> raw = orientationFactorsFast(g, params_);
-  const Eigen::VectorXf m = Eigen::Map<const Eigen::VectorXd>(g.mag.data(), g.mag.size()).cast<float>();
-  Eigen::MatrixXf maps;
-  detail::tiledKernelMaps(*plan_, detail::transformFactors(*plan_, raw, m), pixels.cols, pixels.rows, patches,
-                          params_.grid.patch_size, maps);
-  values = detail::projectMaps(*plan_, maps);
-  values *= patchScales(g.mag, patches, params_).cast<float>().asDiagonal();
-}
-
-Eigen::MatrixXd GradientKDES::kernelMaps(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches) const {
-  const Gradients g = gradients(detail::toEigen(pixels), params_);
-  const std::vector<Eigen::MatrixXd> f = orientationFactors<double>(g, params_);
-  const Eigen::Index P = g.mag.size();
-  Eigen::MatrixXd A;
-  if (f.size() == 2) {
-    const Eigen::Index n0 = f[0].rows(), n1 = f[1].rows();
-    A.resize(n0 * n1, P);
-    for (Eigen::Index z = 0; z < P; ++z)
-      for (Eigen::Index q = 0; q < n1; ++q) A.col(z).segment(q * n0, n0) = g.mag.data()[z] * f[1](q, z) * f[0].col(z);
-  } else {
-    A = f[0] * Eigen::Map<const Eigen::VectorXd>(g.mag.data(), P).asDiagonal();
+  static void writeKey(std::ostream& key, const Params& p) {
+    key << "gradient:" << (p.orientation_basis == OrientationBasis::Grid ? "grid" : "circle") << ":"
+        << p.orientation_grid << ":" << p.circle_points << ":go" << p.gamma_o << ":s"
+        << p.spatial_grid << ":gs" << p.gamma_s;
   }
-  const Eigen::MatrixXd Ks = spatialFactor(params_);
-  Eigen::MatrixXd maps;
-  core::patchKernelMaps<double>(A, pixels.cols, pixels.rows, patches, params_.grid.patch_size, Ks, Ks, maps);
-  maps *= patchScales(g.mag, patches, params_).asDiagonal();
-  return maps;
-}
 
-double GradientKDES::multiplyAdds(int width, int height, const std::vector<core::GridPatch>& grid_patches) const {
-  const double P = static_cast<double>(width) * height;
-  const double filt = params_.sigma_edge > 0 ? 4.0 * std::ceil(params_.sigma_edge) + 1 : 5;
-  double madds = 2 * filt * filt * P;  // two 2-D correlations
-  double attr = 0;
-  for (int n : attributeSizes(params_)) attr += static_cast<double>(n) * n;
-  madds += P * (attr + plan_->attributeRows());
-  return madds + detail::tiledMapMadds(*plan_, grid_patches, height, params_.grid.patch_size, params_.grid.step);
-}
+  static std::vector<Eigen::MatrixXd> basisFactors(const Params& p) { return gradientBasisFactors(p); }
+
+  static int basisSize(const Params& p) {
+    int n = 1;
+    for (int s : attributeSizes(p)) n *= s;
+    return n * p.spatial_grid * p.spatial_grid;
+  }
+
+  static Plan plan(const core::KernelPCAProjection& projection, const Params& p) {
+    const Eigen::MatrixXd Ks = detail::spatialFactorOf(p);
+    return detail::makeFactorPlan(projection, attributeSizes(p), Ks, Ks);
+  }
+
+  static ConvertedImage convert(const Params& p, const cv::Mat& image, const cv::Mat& mask) {
+    return convertToScalar(image, mask, p.resize, kWho);
+  }
+
+  static void describe(const Params& p, const Plan& plan, const cv::Mat& pixels,
+                       const std::vector<core::GridPatch>& patches, Eigen::MatrixXf& values) {
+    const Gradients g = gradients(detail::toEigen(pixels), p);
+    const std::vector<Eigen::MatrixXf> raw = orientationFactorsFast(g, p);
+    const Eigen::VectorXf m = Eigen::Map<const Eigen::VectorXd>(g.mag.data(), g.mag.size()).cast<float>();
+    Eigen::MatrixXf maps;
+    detail::tiledKernelMaps(plan, detail::transformFactors(plan, raw, m), pixels.cols, pixels.rows, patches,
+                            p.grid.patch_size, maps);
+    values = detail::projectMaps(plan, maps);
+    values *= detail::contrastScalesOf(g.mag, patches, p).cast<float>().asDiagonal();
+  }
+
+  static Eigen::MatrixXd kernelMaps(const Params& p, const cv::Mat& pixels, const std::vector<core::GridPatch>& patches) {
+    const Gradients g = gradients(detail::toEigen(pixels), p);
+    const std::vector<Eigen::MatrixXd> f = orientationFactors<double>(g, p);
+    const Eigen::Index P = g.mag.size();
+    Eigen::MatrixXd A;
+    if (f.size() == 2) {
+      const Eigen::Index n0 = f[0].rows(), n1 = f[1].rows();
+      A.resize(n0 * n1, P);
+      for (Eigen::Index z = 0; z < P; ++z)
+        for (Eigen::Index q = 0; q < n1; ++q) A.col(z).segment(q * n0, n0) = g.mag.data()[z] * f[1](q, z) * f[0].col(z);
+    } else {
+      A = f[0] * Eigen::Map<const Eigen::VectorXd>(g.mag.data(), P).asDiagonal();
+    }
+    const Eigen::MatrixXd Ks = detail::spatialFactorOf(p);
+    Eigen::MatrixXd maps;
+    core::patchKernelMaps<double>(A, pixels.cols, pixels.rows, patches, p.grid.patch_size, Ks, Ks, maps);
+    maps *= detail::contrastScalesOf(g.mag, patches, p).asDiagonal();
+    return maps;
+  }
+
+  static double multiplyAdds(const Params& p, const Plan& plan, int width, int height,
+                             const std::vector<core::GridPatch>& grid_patches) {
+    const double P = static_cast<double>(width) * height;
+    const double filt = p.sigma_edge > 0 ? 4.0 * std::ceil(p.sigma_edge) + 1 : 5;
+    double madds = 2 * filt * filt * P;  // two 2-D correlations
+    double attr = 0;
+    for (int n : attributeSizes(p)) attr += static_cast<double>(n) * n;
+    madds += P * (attr + plan.attributeRows());
+    return madds + detail::tiledMapMadds(plan, grid_patches, height, p.grid.patch_size, p.grid.step);
+  }
+};
+
+}  // namespace detail
+
+template class DenseImageDescriptor<GradientKDESParams>;
 
 }  // namespace kdes::image

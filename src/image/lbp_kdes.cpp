@@ -1,9 +1,10 @@
 #include "kdes/image/lbp_kdes.h"
 
 #include <cmath>
-#include <sstream>
+#include <ostream>
 #include <stdexcept>
 
+#include "dense_image_descriptor_impl.h"
 #include "pixel_arrays.h"
 #include "projection_plan.h"
 
@@ -26,10 +27,6 @@ std::vector<Eigen::MatrixXd> bitGrams(double gamma_b) {
   const double e = std::exp(-gamma_b);
   K << 1.0, e, e, 1.0;
   return std::vector<Eigen::MatrixXd>(kBits, K);
-}
-
-Eigen::MatrixXd spatialFactor(const LBPKDESParams& p) {
-  return detail::spatialFactor(p.grid.patch_size, p.spatial_grid, p.gamma_s);
 }
 
 struct Attributes {
@@ -67,11 +64,6 @@ Attributes lbpAttributes(const Eigen::ArrayXXd& I) {
   return a;
 }
 
-Eigen::VectorXd patchScales(const Eigen::ArrayXXd& w, const std::vector<core::GridPatch>& patches,
-                            const LBPKDESParams& p) {
-  return detail::contrastScales(w, patches, p.grid.patch_size, p.weights, p.contrast, p.paper_epsilon);
-}
-
 }  // namespace
 
 std::vector<Eigen::MatrixXd> lbpBasisFactors(const LBPKDESParams& p) {
@@ -83,31 +75,7 @@ std::vector<Eigen::MatrixXd> lbpBasisFactors(const LBPKDESParams& p) {
   return f;
 }
 
-LBPKDES::LBPKDES(const LBPKDESParams& params) : DenseImageKDES(kWho) { setParams(params); }
-LBPKDES::~LBPKDES() = default;
-LBPKDES::LBPKDES(const LBPKDES&) = default;
-LBPKDES& LBPKDES::operator=(const LBPKDES&) = default;
-
-void LBPKDES::setParams(const LBPKDESParams& params) {
-  checkParams(params);
-  params_ = params;
-  std::ostringstream key;
-  key.precision(17);
-  key << "lbp:gb" << params_.gamma_b << ":s" << params_.spatial_grid << ":gs" << params_.gamma_s;
-  learnProjection(key.str(), [this] { return lbpBasisFactors(params_); }, params_.dim, params_.normalization);
-}
-
-void LBPKDES::planProjection() {
-  const Eigen::MatrixXd Ks = spatialFactor(params_);
-  plan_ = std::make_shared<const detail::PatternPlan>(
-      detail::makePatternPlan(projection(), bitGrams(params_.gamma_b), Ks, Ks));
-}
-
-ConvertedImage LBPKDES::convert(const cv::Mat& image, const cv::Mat& mask) const {
-  return convertToScalar(image, mask, params_.resize, kWho);
-}
-
-void LBPKDES::patterns(const cv::Mat& values, cv::Mat& pattern, cv::Mat& stddev) {
+void lbpPatterns(const cv::Mat& values, cv::Mat& pattern, cv::Mat& stddev) {
   const Attributes a = lbpAttributes(detail::toEigen(values));
   pattern.create(values.rows, values.cols, CV_8UC1);
   stddev.create(values.rows, values.cols, CV_64FC1);
@@ -118,67 +86,101 @@ void LBPKDES::patterns(const cv::Mat& values, cv::Mat& pattern, cv::Mat& stddev)
     }
 }
 
-void LBPKDES::describe(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches,
-                       Eigen::MatrixXf& values) const {
-  const Attributes a = lbpAttributes(detail::toEigen(pixels));
-  const detail::PatternPlan& plan = *plan_;
-  const int ps = params_.grid.patch_size, np = plan.n_patterns;
-  const int npairs = static_cast<int>(plan.pair_a.size());
-  const Eigen::ArrayXXf w = a.stddev.cast<float>();
-  Eigen::MatrixXf Hist = Eigen::MatrixXf::Zero(static_cast<Eigen::Index>(np) * npairs,
-                                               static_cast<Eigen::Index>(patches.size()));
-  // Spatial weight of each (row offset, column offset, pair), shared by all patches.
-  Eigen::MatrixXf spatial(npairs, ps * ps);
-  for (int c = 0; c < ps; ++c)
-    for (int i = 0; i < ps; ++i)
-      for (int j = 0; j < npairs; ++j) spatial(j, i + ps * c) = plan.Ky(i, plan.pair_a[j]) * plan.Kx(c, plan.pair_b[j]);
-  for (std::size_t k = 0; k < patches.size(); ++k) {
-    const auto& g = patches[k];
-    float* h = Hist.data() + static_cast<Eigen::Index>(k) * Hist.rows();
-    for (int c = 0; c < ps; ++c)
-      for (int i = 0; i < ps; ++i) {
-        const int p = a.pattern(g.y + i, g.x + c);
-        const float wz = w(g.y + i, g.x + c);
-        const float* sp = spatial.data() + static_cast<Eigen::Index>(i + ps * c) * npairs;
-        for (int j = 0; j < npairs; ++j) h[p + np * j] += wz * sp[j];
-      }
-  }
-  values.noalias() = plan.Q * Hist;
-  values *= patchScales(a.stddev, patches, params_).cast<float>().asDiagonal();
-}
+namespace detail {
 
-Eigen::MatrixXd LBPKDES::kernelMaps(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches) const {
-  const int ps = params_.grid.patch_size, ns = params_.spatial_grid;
-  Eigen::MatrixXd maps(basisSize(), static_cast<Eigen::Index>(patches.size()));
-  const Attributes a = lbpAttributes(detail::toEigen(pixels));
-  Eigen::MatrixXd Kp(kPatterns, kPatterns);
-  for (int q = 0; q < kPatterns; ++q)
-    for (int p = 0; p < kPatterns; ++p) Kp(q, p) = std::exp(-params_.gamma_b * __builtin_popcount(static_cast<unsigned>(p ^ q)));
-  const Eigen::MatrixXd Ks = spatialFactor(params_);
-  const Eigen::VectorXd scale = patchScales(a.stddev, patches, params_);
-  for (std::size_t k = 0; k < patches.size(); ++k) {
-    const auto& g = patches[k];
-    Eigen::MatrixXd Hraw = Eigen::MatrixXd::Zero(kPatterns, ns * ns);
-    for (int c = 0; c < ps; ++c)
-      for (int i = 0; i < ps; ++i) {
-        const int p = a.pattern(g.y + i, g.x + c);
-        const double wz = a.stddev(g.y + i, g.x + c);
-        for (int bb = 0; bb < ns; ++bb)
-          for (int aa = 0; aa < ns; ++aa) Hraw(p, aa + ns * bb) += wz * Ks(i, aa) * Ks(c, bb);
-      }
-    const Eigen::MatrixXd R = scale[static_cast<Eigen::Index>(k)] * (Kp * Hraw);
-    maps.col(static_cast<Eigen::Index>(k)) = Eigen::Map<const Eigen::VectorXd>(R.data(), R.size());
-  }
-  return maps;
-}
+template <>
+struct DescriptorTraits<LBPKDESParams> {
+  using Params = LBPKDESParams;
+  using Plan = PatternPlan;
+  static constexpr const char* kName = kWho;
 
-double LBPKDES::multiplyAdds(int width, int height, const std::vector<core::GridPatch>& patches) const {
-  const double ps2 = static_cast<double>(params_.grid.patch_size) * params_.grid.patch_size;
-  const double npairs = static_cast<double>(plan_->pair_a.size());
-  double madds = 10.0 * width * height;  // patterns and standard deviations
-  madds += static_cast<double>(patches.size()) *
-           (ps2 * npairs + static_cast<double>(plan_->Q.rows()) * static_cast<double>(plan_->Q.cols()));
-  return madds;
-}
+  static void check(const Params& p) { checkParams(p); }
+
+  static void writeKey(std::ostream& key, const Params& p) {
+    key << "lbp:gb" << p.gamma_b << ":s" << p.spatial_grid << ":gs" << p.gamma_s;
+  }
+
+  static std::vector<Eigen::MatrixXd> basisFactors(const Params& p) { return lbpBasisFactors(p); }
+
+  static int basisSize(const Params& p) {
+    return kLbpPatterns * p.spatial_grid * p.spatial_grid;
+  }
+
+  static Plan plan(const core::KernelPCAProjection& projection, const Params& p) {
+    const Eigen::MatrixXd Ks = detail::spatialFactorOf(p);
+    return detail::makePatternPlan(projection, bitGrams(p.gamma_b), Ks, Ks);
+  }
+
+  static ConvertedImage convert(const Params& p, const cv::Mat& image, const cv::Mat& mask) {
+    return convertToScalar(image, mask, p.resize, kWho);
+  }
+
+  static void describe(const Params& params, const Plan& plan, const cv::Mat& pixels,
+                       const std::vector<core::GridPatch>& patches, Eigen::MatrixXf& values) {
+    const Attributes a = lbpAttributes(detail::toEigen(pixels));
+    const int ps = params.grid.patch_size, np = plan.n_patterns;
+    const int npairs = static_cast<int>(plan.pair_a.size());
+    const Eigen::ArrayXXf w = a.stddev.cast<float>();
+    Eigen::MatrixXf Hist = Eigen::MatrixXf::Zero(static_cast<Eigen::Index>(np) * npairs,
+                                                 static_cast<Eigen::Index>(patches.size()));
+    // Spatial weight of each (row offset, column offset, pair), shared by all patches.
+    Eigen::MatrixXf spatial(npairs, ps * ps);
+    for (int c = 0; c < ps; ++c)
+      for (int i = 0; i < ps; ++i)
+        for (int j = 0; j < npairs; ++j) spatial(j, i + ps * c) = plan.Ky(i, plan.pair_a[j]) * plan.Kx(c, plan.pair_b[j]);
+    for (std::size_t k = 0; k < patches.size(); ++k) {
+      const auto& g = patches[k];
+      float* h = Hist.data() + static_cast<Eigen::Index>(k) * Hist.rows();
+      for (int c = 0; c < ps; ++c)
+        for (int i = 0; i < ps; ++i) {
+          const int p = a.pattern(g.y + i, g.x + c);
+          const float wz = w(g.y + i, g.x + c);
+          const float* sp = spatial.data() + static_cast<Eigen::Index>(i + ps * c) * npairs;
+          for (int j = 0; j < npairs; ++j) h[p + np * j] += wz * sp[j];
+        }
+    }
+    values.noalias() = plan.Q * Hist;
+    values *= detail::contrastScalesOf(a.stddev, patches, params).cast<float>().asDiagonal();
+  }
+
+  static Eigen::MatrixXd kernelMaps(const Params& params, const cv::Mat& pixels, const std::vector<core::GridPatch>& patches) {
+    const int ps = params.grid.patch_size, ns = params.spatial_grid;
+    Eigen::MatrixXd maps(basisSize(params), static_cast<Eigen::Index>(patches.size()));
+    const Attributes a = lbpAttributes(detail::toEigen(pixels));
+    Eigen::MatrixXd Kp(kLbpPatterns, kLbpPatterns);
+    for (int q = 0; q < kLbpPatterns; ++q)
+      for (int p = 0; p < kLbpPatterns; ++p) Kp(q, p) = std::exp(-params.gamma_b * __builtin_popcount(static_cast<unsigned>(p ^ q)));
+    const Eigen::MatrixXd Ks = detail::spatialFactorOf(params);
+    const Eigen::VectorXd scale = detail::contrastScalesOf(a.stddev, patches, params);
+    for (std::size_t k = 0; k < patches.size(); ++k) {
+      const auto& g = patches[k];
+      Eigen::MatrixXd Hraw = Eigen::MatrixXd::Zero(kLbpPatterns, ns * ns);
+      for (int c = 0; c < ps; ++c)
+        for (int i = 0; i < ps; ++i) {
+          const int p = a.pattern(g.y + i, g.x + c);
+          const double wz = a.stddev(g.y + i, g.x + c);
+          for (int bb = 0; bb < ns; ++bb)
+            for (int aa = 0; aa < ns; ++aa) Hraw(p, aa + ns * bb) += wz * Ks(i, aa) * Ks(c, bb);
+        }
+      const Eigen::MatrixXd R = scale[static_cast<Eigen::Index>(k)] * (Kp * Hraw);
+      maps.col(static_cast<Eigen::Index>(k)) = Eigen::Map<const Eigen::VectorXd>(R.data(), R.size());
+    }
+    return maps;
+  }
+
+  static double multiplyAdds(const Params& p, const Plan& plan, int width, int height,
+                             const std::vector<core::GridPatch>& patches) {
+    const double ps2 = static_cast<double>(p.grid.patch_size) * p.grid.patch_size;
+    const double npairs = static_cast<double>(plan.pair_a.size());
+    double madds = 10.0 * width * height;  // patterns and standard deviations
+    madds += static_cast<double>(patches.size()) *
+             (ps2 * npairs + static_cast<double>(plan.Q.rows()) * static_cast<double>(plan.Q.cols()));
+    return madds;
+  }
+};
+
+}  // namespace detail
+
+template class DenseImageDescriptor<LBPKDESParams>;
 
 }  // namespace kdes::image

@@ -37,4 +37,16 @@ Eigen::MatrixXd spatialFactor(int patch_size, int spatial_grid, double gamma_s);
 /// The Gram matrix of the 1-D spatial basis (spatial_grid points over [0, 1], gamma_s).
 Eigen::MatrixXd spatialGram(int spatial_grid, double gamma_s);
 
+/// spatialFactor and contrastScales with the fields every descriptor's parameters share
+/// (grid, spatial_grid, gamma_s, weights, contrast, paper_epsilon).
+template <class Params>
+Eigen::MatrixXd spatialFactorOf(const Params& p) {
+  return spatialFactor(p.grid.patch_size, p.spatial_grid, p.gamma_s);
+}
+template <class Params>
+Eigen::VectorXd contrastScalesOf(const Eigen::ArrayXXd& weights, const std::vector<core::GridPatch>& patches,
+                                 const Params& p) {
+  return contrastScales(weights, patches, p.grid.patch_size, p.weights, p.contrast, p.paper_epsilon);
+}
+
 }  // namespace kdes::image::detail

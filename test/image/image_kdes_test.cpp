@@ -268,7 +268,7 @@ TEST(LBPKDES, ConstantPatchHasZeroWeight) {
     else EXPECT_EQ(n, 0.0) << i;
   }
   cv::Mat pat, sd;
-  LBPKDES::patterns(cv::Mat(5, 5, CV_64FC1, cv::Scalar(0.5)), pat, sd);
+  lbpPatterns(cv::Mat(5, 5, CV_64FC1, cv::Scalar(0.5)), pat, sd);
   EXPECT_EQ(pat.at<std::uint8_t>(2, 2), 255);  // every neighbour >= centre
   EXPECT_EQ(sd.at<double>(2, 2), 0.0);
   EXPECT_EQ(pat.at<std::uint8_t>(0, 0), 16 + 64 + 128);  // only right, bottom, bottom-right inside

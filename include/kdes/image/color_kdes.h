@@ -26,10 +26,6 @@
 
 namespace kdes::image {
 
-namespace detail {
-struct FactorPlan;
-}
-
 /// \brief Which colour attribute the descriptor uses.
 enum class ColorVariant {
   RGB,            ///< plain colour, mean over the patch (package rgbkdes)
@@ -56,39 +52,11 @@ struct ColorKDESParams {
   ResizeRule resize;           ///< the package's resize rule
 };
 
-/// \brief Colour kernel descriptor of an RGB crop (see the header comment). compute(),
-/// setProjection() and rawKernelMaps(): DenseImageKDES; the input must be CV_8UC3 (BGR).
-class ColorKDES : public DenseImageKDES {
- public:
-  /// \param params  checked (std::invalid_argument); the projection is learned, or
-  ///                fetched from the process-wide cache
-  explicit ColorKDES(const ColorKDESParams& params = {});
-  ~ColorKDES() override;
-  ColorKDES(const ColorKDES&);
-  ColorKDES& operator=(const ColorKDES&);
-
-  /// \brief The parameters in use.
-  const ColorKDESParams& params() const { return params_; }
-  /// \brief Replaces the parameters and re-derives (or fetches from the cache) the projection.
-  void setParams(const ColorKDESParams& params);
-
-  /// \brief color_grid^3 x spatial_grid^2: 3125.
-  int basisSize() const override;
-
- protected:
-  const GridParams& grid() const override { return params_.grid; }
-  ConvertedImage convert(const cv::Mat& image, const cv::Mat& mask) const override;
-  void describe(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches,
-                Eigen::MatrixXf& values) const override;
-  Eigen::MatrixXd kernelMaps(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches) const override;
-  /// Attributes, (normalisation filters,) separable map, projection.
-  double multiplyAdds(int width, int height, const std::vector<core::GridPatch>& grid_patches) const override;
-  void planProjection() override;
-
- private:
-  ColorKDESParams params_;
-  std::shared_ptr<const detail::FactorPlan> plan_;
-};
+/// \brief Colour kernel descriptor of an RGB crop (see the header comment): compute(),
+/// setProjection(), rawKernelMaps() as in DenseImageKDES, for CV_8UC3 (BGR) input only;
+/// basisSize() = color_grid^3 x spatial_grid^2 = 3125.
+using ColorKDES = DenseImageDescriptor<ColorKDESParams>;
+extern template class DenseImageDescriptor<ColorKDESParams>;
 
 /// \brief Factor Grams in learnKernelPCAKronecker order: R, G, B, vertical, horizontal.
 /// \param params  checked (std::invalid_argument)

@@ -1,8 +1,9 @@
 #pragma once
 // The skeleton shared by the dense image kernel descriptors (GradientKDES, LBPKDES,
 // ColorKDES): a projection, the patch grid, the mask rule and the compute() sequence.
-// A descriptor class adds only what is its own: its parameters, how its input is
-// converted, its per-pixel attribute and kernel, and its basis.
+// Each descriptor is DenseImageDescriptor<its parameters>: one class shape for all three,
+// whose per-descriptor members (how the input is converted, the per-pixel attribute and
+// kernel, the basis) are written in the descriptor's own source file.
 //
 // compute(image, mask, out), for every descriptor:
 //   1. the input is converted (input_conversion.h; the derived class says which types);
@@ -62,8 +63,8 @@ struct GridParams {
 std::vector<core::GridPatch> maskedGrid(int width, int height, const GridParams& grid, const cv::Mat& mask);
 
 /// \brief Base of the dense image kernel descriptors: holds the projection E and runs the
-/// compute() sequence of the header comment; the derived class supplies the input
-/// conversion, the per-pixel attributes and kernel maps, and its basis.
+/// compute() sequence of the header comment; DenseImageDescriptor supplies the input
+/// conversion, the per-pixel attributes and kernel maps, and the basis.
 class DenseImageKDES {
  public:
   virtual ~DenseImageKDES();
@@ -105,10 +106,10 @@ class DenseImageKDES {
   DenseImageKDES(const DenseImageKDES&) = default;
   DenseImageKDES& operator=(const DenseImageKDES&) = default;
 
-  /// The class name given to the constructor (for error messages).
+  /// \brief The class name given to the constructor (for error messages).
   const char* name() const { return name_; }
 
-  /// Uses the projection learned from the basis factors (kernel PCA of their Kronecker
+  /// \brief Uses the projection learned from the basis factors (kernel PCA of their Kronecker
   /// product, core::learnKernelPCAKronecker), fetched from the process-wide cache under
   /// `key` + ":d<dim>:<normalisation>" when another object learned it already.
   void learnProjection(const std::string& key, const std::function<std::vector<Eigen::MatrixXd>()>& basis_factors,
@@ -135,6 +136,45 @@ class DenseImageKDES {
 
   std::shared_ptr<const core::KernelPCAProjection> projection_;
   const char* name_;
+};
+
+namespace detail {
+/// \brief What a descriptor derives from its projection for the per-frame work (defined in the
+/// descriptor's source file).
+template <class Params>
+struct PlanOf;
+}  // namespace detail
+
+/// \brief A dense image kernel descriptor with parameters `Params` (GradientKDESParams,
+/// LBPKDESParams, ColorKDESParams): the members declared here are defined, for each
+/// `Params`, in that descriptor's source file (gradient_kdes.cpp, ...), which also
+/// instantiates the class; headers declare the aliases GradientKDES, LBPKDES, ColorKDES.
+template <class Params>
+class DenseImageDescriptor final : public DenseImageKDES {
+ public:
+  /// \param params  checked (std::invalid_argument); the projection is learned from the
+  ///                basis, or fetched from the process-wide cache
+  explicit DenseImageDescriptor(const Params& params = {});
+
+  /// \brief The parameters in use.
+  const Params& params() const { return params_; }
+  /// \brief Replaces the parameters (checked first: std::invalid_argument leaves the object
+  /// unchanged) and re-derives, or fetches from the cache, the learned projection.
+  void setParams(const Params& params);
+
+  int basisSize() const override;
+
+ private:
+  const GridParams& grid() const override { return params_.grid; }
+  ConvertedImage convert(const cv::Mat& image, const cv::Mat& mask) const override;
+  void describe(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches,
+                Eigen::MatrixXf& values) const override;
+  Eigen::MatrixXd kernelMaps(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches) const override;
+  double multiplyAdds(int width, int height, const std::vector<core::GridPatch>& grid_patches) const override;
+  void planProjection() override;
+
+  Params params_;
+  std::shared_ptr<const detail::PlanOf<Params>> plan_;
 };
 
 }  // namespace kdes::image

@@ -27,10 +27,6 @@
 
 namespace kdes::image {
 
-namespace detail {
-struct FactorPlan;
-}
-
 /// \brief Orientation basis of the gradient descriptor.
 enum class OrientationBasis {
   Grid,    ///< package: orientation_grid x orientation_grid points over [-1, 1]^2
@@ -57,38 +53,11 @@ struct GradientKDESParams {
 };
 
 /// \brief Gradient kernel descriptor of a depth map or of a colour crop's intensity (see the
-/// header comment). compute(), setProjection() and rawKernelMaps(): DenseImageKDES.
-class GradientKDES : public DenseImageKDES {
- public:
-  /// \param params  checked (std::invalid_argument); the projection is learned, or
-  ///                fetched from the process-wide cache
-  explicit GradientKDES(const GradientKDESParams& params = {});
-  ~GradientKDES() override;
-  GradientKDES(const GradientKDES&);
-  GradientKDES& operator=(const GradientKDES&);
-
-  /// \brief The parameters in use.
-  const GradientKDESParams& params() const { return params_; }
-  /// \brief Replaces the parameters and re-derives (or fetches from the cache) the projection.
-  void setParams(const GradientKDESParams& params);
-
-  /// \brief Basis sizes: attribute (100; circle_points for the paper variant) x spatial (25).
-  int basisSize() const override;
-
- protected:
-  const GridParams& grid() const override { return params_.grid; }
-  ConvertedImage convert(const cv::Mat& image, const cv::Mat& mask) const override;
-  void describe(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches,
-                Eigen::MatrixXf& values) const override;
-  Eigen::MatrixXd kernelMaps(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches) const override;
-  /// Filters, attributes, separable map, projection.
-  double multiplyAdds(int width, int height, const std::vector<core::GridPatch>& grid_patches) const override;
-  void planProjection() override;
-
- private:
-  GradientKDESParams params_;
-  std::shared_ptr<const detail::FactorPlan> plan_;
-};
+/// header comment): compute(), setProjection() (e.g. the reference package's gradkdes
+/// eigvectors), rawKernelMaps() as in DenseImageKDES; basisSize() = attribute (100, or
+/// circle_points for the paper variant) x spatial (25).
+using GradientKDES = DenseImageDescriptor<GradientKDESParams>;
+extern template class DenseImageDescriptor<GradientKDESParams>;
 
 /// \brief The joint basis' factor Gram matrices in learnKernelPCAKronecker order
 /// (orientation factor(s) first, then vertical and horizontal spatial factors).

@@ -28,10 +28,6 @@
 
 namespace kdes::image {
 
-namespace detail {
-struct PatternPlan;
-}
-
 /// \brief Parameters of LBPKDES (package defaults).
 struct LBPKDESParams {
   GridParams grid;                ///< 16 x 16 patches every 8 px
@@ -46,51 +42,23 @@ struct LBPKDESParams {
   ResizeRule resize;              ///< colour input only
 };
 
+/// \brief Number of local binary patterns (8 bits).
+constexpr int kLbpPatterns = 256;
+
 /// \brief Local binary pattern kernel descriptor of a depth map or of a colour crop's
-/// intensity (see the header comment). compute(), setProjection() (e.g. the golden
+/// intensity (see the header comment): compute(), setProjection() (e.g. the golden
 /// reference's regenerated lbpkdes eigvectors: its LBP eigenspace is degenerate, so a
-/// learned basis is only equal up to rotations) and rawKernelMaps(): DenseImageKDES.
-class LBPKDES : public DenseImageKDES {
- public:
-  static constexpr int kPatterns = 256;
+/// learned basis is only equal up to rotations), rawKernelMaps() as in DenseImageKDES;
+/// basisSize() = 256 patterns x spatial (25) = 6400.
+using LBPKDES = DenseImageDescriptor<LBPKDESParams>;
+extern template class DenseImageDescriptor<LBPKDESParams>;
 
-  /// \param params  checked (std::invalid_argument); the projection is learned, or
-  ///                fetched from the process-wide cache
-  explicit LBPKDES(const LBPKDESParams& params = {});
-  ~LBPKDES() override;
-  LBPKDES(const LBPKDES&);
-  LBPKDES& operator=(const LBPKDES&);
-
-  /// \brief The parameters in use.
-  const LBPKDESParams& params() const { return params_; }
-  /// \brief Replaces the parameters and re-derives (or fetches from the cache) the projection.
-  void setParams(const LBPKDESParams& params);
-
-  /// \brief 256 patterns x spatial (25): 6400.
-  int basisSize() const override { return kPatterns * params_.spatial_grid * params_.spatial_grid; }
-
-  /// \brief Per pixel pattern and standard deviation of a converted image: the attributes
-  /// every map is built from.
-  /// \param values   CV_64FC1 (as convertToScalar() gives)
-  /// \param pattern  out: CV_8UC1 pattern p_z
-  /// \param stddev   out: CV_64FC1 standard deviation s_z
-  static void patterns(const cv::Mat& values, cv::Mat& pattern, cv::Mat& stddev);
-
- protected:
-  const GridParams& grid() const override { return params_.grid; }
-  ConvertedImage convert(const cv::Mat& image, const cv::Mat& mask) const override;
-  void describe(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches,
-                Eigen::MatrixXf& values) const override;
-  Eigen::MatrixXd kernelMaps(const cv::Mat& pixels, const std::vector<core::GridPatch>& patches) const override;
-  /// Patterns and standard deviations, histograms, projection.
-  double multiplyAdds(int width, int height, const std::vector<core::GridPatch>& grid_patches) const override;
-  /// Precomputes E (I (x) K_pattern) (its needed columns for a learned projection).
-  void planProjection() override;
-
- private:
-  LBPKDESParams params_;
-  std::shared_ptr<const detail::PatternPlan> plan_;
-};
+/// \brief Per pixel pattern and standard deviation of a converted image: the attributes
+/// every LBP map is built from.
+/// \param values   CV_64FC1 (as convertToScalar() gives)
+/// \param pattern  out: CV_8UC1 pattern p_z
+/// \param stddev   out: CV_64FC1 standard deviation s_z
+void lbpPatterns(const cv::Mat& values, cv::Mat& pattern, cv::Mat& stddev);
 
 /// \brief Factor Grams in learnKernelPCAKronecker order: 8 bit factors [[1, e], [e, 1]],
 /// e = exp(-gamma_b), then vertical and horizontal spatial factors.
