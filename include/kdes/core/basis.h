@@ -11,14 +11,14 @@
 
 namespace kdes::core {
 
-/// n evenly spaced values from lo to hi inclusive (n = 1 gives lo).
+/// \brief n evenly spaced values from lo to hi inclusive (n = 1 gives lo).
 Eigen::VectorXd linspace(double lo, double hi, int n);
 
-/// Cartesian grid over the given axes, one column per grid point, first axis fastest.
+/// \brief Cartesian grid over the given axes, one column per grid point, first axis fastest.
 /// gridBasis({xs, ys}) is 2 x (|xs| |ys|) with column i + |xs| j = (xs[i], ys[j]).
 Eigen::MatrixXd gridBasis(const std::vector<Eigen::VectorXd>& axes);
 
-/// Gram matrix of the joint basis: kron(K_spatial, K_attribute), attribute index fastest.
+/// \brief Gram matrix of the joint basis: kron(K_spatial, K_attribute), attribute index fastest.
 Eigen::MatrixXd jointGram(const Eigen::MatrixXd& attribute_gram, const Eigen::MatrixXd& spatial_gram);
 
 }  // namespace kdes::core

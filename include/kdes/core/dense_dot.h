@@ -13,13 +13,16 @@
 
 namespace kdes::core {
 
-/// sum_k x[k] * w[k] in double.
+/// \brief sum_k x[k] * w[k] in double.
+/// \param x  n float32 values (a feature row, in place)
+/// \param w  n float64 weights
+/// \param n  length
 double dotFloatDouble(const float* x, const double* w, std::size_t n);
-/// w[k] += a * x[k].
+/// \brief w[k] += a * x[k].
 void axpyFloatDouble(double a, const float* x, double* w, std::size_t n);
-/// sum_k x[k]^2 in double.
+/// \brief sum_k x[k]^2 in double.
 double squaredNormFloat(const float* x, std::size_t n);
-/// True when the AVX2/FMA loops are used on this CPU.
+/// \brief True when the AVX2/FMA loops are used on this CPU.
 bool denseDotUsesAvx2();
 
 }  // namespace kdes::core

@@ -25,17 +25,26 @@
 
 namespace kdes::core {
 
-/// Ky(i, a) = exp(-gamma (i / patch_size - basis[a])^2), i = 0..patch_size-1: the 1-D
+/// \brief Ky(i, a) = exp(-gamma (i / patch_size - basis[a])^2), i = 0..patch_size-1: the 1-D
 /// spatial kernel of the package (pixel offsets normalised to [0, 1)).
+/// \param patch_size  pixels along the patch side (rows of the result)
+/// \param basis       the 1-D spatial basis points in [0, 1] (columns of the result)
+/// \param gamma       kernel width gamma_s
 Eigen::MatrixXd spatialKernel1D(int patch_size, const Eigen::VectorXd& basis, double gamma);
 
-/// Kernel maps of every patch, one column per patch (in `patches` order):
+/// \brief Kernel maps of every patch, one column per patch (in `patches` order):
 /// maps(t + n_t * (a + n_a * b), p) = sum_{i,c} A(t, y0 + i, x0 + c) Ky(i, a) Kx(c, b).
 /// `attributes` is n_t x (width * height) with pixel (x, y) in column y + height * x
 /// (column-major image, as MATLAB stores it). Ky, Kx are patch_size x n_a and
 /// patch_size x n_b. Patches with the same top-left x must be consecutive for speed (any
 /// order is correct). Throws std::invalid_argument on inconsistent sizes or a patch that
 /// leaves the image.
+/// \param attributes     A, n_t x (width * height), weights already applied
+/// \param width, height  image size
+/// \param patches        top-left corners (from denseGrid)
+/// \param patch_size     patch side
+/// \param Ky, Kx         vertical and horizontal 1-D spatial kernels (spatialKernel1D)
+/// \param maps           out: (n_t n_a n_b) x patches
 template <typename Scalar>
 void patchKernelMaps(const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>& attributes, int width,
                      int height, const std::vector<GridPatch>& patches, int patch_size,

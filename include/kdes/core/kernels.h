@@ -6,10 +6,12 @@
 
 namespace kdes::core {
 
-/// K(i, j) = exp(-gamma ||A.col(i) - B.col(j)||^2). A is d x n, B is d x m; K is n x m.
+/// \brief K(i, j) = exp(-gamma ||A.col(i) - B.col(j)||^2). A is d x n, B is d x m; K is n x m.
+/// \param A, B   points as columns (d x n and d x m)
+/// \param gamma  kernel width (> 0)
 Eigen::MatrixXd gaussianKernel(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double gamma);
 
-/// Squared Euclidean distances between the columns of A (d x n) and B (d x m).
+/// \brief Squared Euclidean distances between the columns of A (d x n) and B (d x m).
 Eigen::MatrixXd squaredDistances(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B);
 
 }  // namespace kdes::core

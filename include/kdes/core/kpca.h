@@ -20,12 +20,13 @@
 
 namespace kdes::core {
 
+/// \brief How the rows of the projection E are normalised.
 enum class KpcaNormalization {
   Package,  ///< unit eigenvectors of the double-centred Gram (reference package)
   Paper,    ///< Lambda^{-1/2} V^T of the uncentred Gram: inner products ~ match kernel
 };
 
-/// The projection of a Kronecker-structured basis written in the factors' eigenbases.
+/// \brief The projection of a Kronecker-structured basis written in the factors' eigenbases.
 ///
 /// When the basis Gram is K = K_{m-1} (x) ... (x) K_0 (factor 0's index fastest), the
 /// eigenvectors of K are Kronecker products w_i = U_{m-1}(:, i_{m-1}) (x) ... (x) U_0(:, i_0)
@@ -41,31 +42,35 @@ struct KroneckerStructure {
   Eigen::MatrixXd coefficients;       ///< dim x |support|
 
   std::vector<int> factorSizes() const;
-  /// Splits a flat index (factor 0 fastest) into per-factor indices.
+  /// \brief Splits a flat index (factor 0 fastest) into per-factor indices.
   std::vector<int> unflatten(Eigen::Index flat) const;
-  /// The Kronecker eigenvector w_flat as a dense N-vector.
+  /// \brief The Kronecker eigenvector w_flat as a dense N-vector.
   Eigen::VectorXd eigenvector(Eigen::Index flat) const;
 };
 
+/// \brief A learned or given projection E from kernel maps to descriptors.
 struct KernelPCAProjection {
   Eigen::MatrixXd E;            ///< dim x N projection (double; cast to float to apply)
   Eigen::VectorXd eigenvalues;  ///< the `dim` kept eigenvalues, descending (empty if E was given)
   Eigen::MatrixXf Ef;           ///< E as float, for the per-frame products
-  /// Set by learnKernelPCAKronecker: E in the factors' eigenbases (fast path); null otherwise.
+  /// \brief Set by learnKernelPCAKronecker: E in the factors' eigenbases (fast path); null otherwise.
   std::shared_ptr<const KroneckerStructure> kronecker;
 
   int dim() const { return static_cast<int>(E.rows()); }
   int basisSize() const { return static_cast<int>(E.cols()); }
 };
 
-/// Learns the projection from a symmetric Gram matrix. Deterministic: each eigenvector's
+/// \brief Learns the projection from a symmetric Gram matrix. Deterministic: each eigenvector's
 /// sign is fixed so that its entry of largest magnitude is positive.
 /// Throws std::invalid_argument if dim < 1 or dim > N. With Paper normalisation,
 /// eigenvalues below 1e-12 * max are dropped from the scaling (their rows are zero).
+/// \param gram           N x N basis Gram matrix
+/// \param dim            rows of E, in [1, N]
+/// \param normalization  Package (centred, unit rows) or Paper (Lambda^{-1/2} V^T)
 KernelPCAProjection learnKernelPCA(const Eigen::MatrixXd& gram, int dim,
                                    KpcaNormalization normalization = KpcaNormalization::Package);
 
-/// The same projection for a Gram matrix given as a Kronecker product of small factors,
+/// \brief The same projection for a Gram matrix given as a Kronecker product of small factors,
 /// K = kron(factors[m-1], ..., factors[0]) (factors[0]'s index fastest: the joint basis
 /// order of jointGram and of the reference package's ndgrid). Exact, and cheap even for
 /// N = 6400: with K = V Lambda V^T known from the factors, double centring is the
@@ -80,13 +85,15 @@ KernelPCAProjection learnKernelPCA(const Eigen::MatrixXd& gram, int dim,
 KernelPCAProjection learnKernelPCAKronecker(const std::vector<Eigen::MatrixXd>& factors, int dim,
                                             KpcaNormalization normalization = KpcaNormalization::Package);
 
-/// Wraps an explicitly given projection (e.g. the reference package's eigvectors), dim x N.
+/// \brief Wraps an explicitly given projection (e.g. the reference package's eigvectors), dim x N.
 /// No eigenvalues, no Kronecker structure: descriptors use the dense product.
 KernelPCAProjection projectionFromMatrix(const Eigen::MatrixXd& E);
 
-/// Process-wide cache of projections keyed by a string describing the parameter set
+/// \brief Process-wide cache of projections keyed by a string describing the parameter set
 /// (e.g. "gradient:o10x10:g5:s5x5:g3:d200:package"). `build` runs once per key, even
 /// when several threads ask at once. The returned object is immutable and shared.
+/// \param key    the parameter set; equal keys must mean equal projections
+/// \param build  learns the projection (called at most once per key, in the first caller)
 std::shared_ptr<const KernelPCAProjection> cachedProjection(
     const std::string& key, const std::function<KernelPCAProjection()>& build);
 

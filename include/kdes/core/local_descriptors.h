@@ -6,10 +6,11 @@
 
 namespace kdes {
 
+/// \brief The local descriptors of one image or cloud: values, positions, image size.
 struct LocalDescriptors {
-  /// dim x N, one descriptor per column (float32; projections are learned in double).
+  /// \brief dim x N, one descriptor per column (float32; projections are learned in double).
   Eigen::MatrixXf values;
-  /// 2 x N pixel positions (row 0 = x = column, row 1 = y = row), 0-based, continuous:
+  /// \brief 2 x N pixel positions (row 0 = x = column, row 1 = y = row), 0-based, continuous:
   /// a 16 x 16 patch with top-left (c, r) sits at (c + 7.5, r + 7.5).
   Eigen::Matrix2Xf positions;
   int image_width = 0;

@@ -25,17 +25,17 @@ struct LocalKpcaOptions {
   int max_degree = 6;          ///< above this the exact solver runs (m = 84 at D = 6)
 };
 
-/// points: 3 x n (any n >= 0). out: num_eigenvalues values, descending, zero padded.
+/// \brief points: 3 x n (any n >= 0). out: num_eigenvalues values, descending, zero padded.
 /// Returns the degree D used, or -1 when the exact n x n solver ran.
 int localKernelEigenvalues(const Eigen::Matrix3Xd& points, double gamma, const LocalKpcaOptions& options,
                            float* out);
 
-/// Eigenvalues (unsorted) of the symmetric matrix whose lower triangle G holds, to an
+/// \brief Eigenvalues (unsorted) of the symmetric matrix whose lower triangle G holds, to an
 /// absolute accuracy of about m * 1e-10 * ||G||_inf (the fast path's m x m solve; tiny
 /// eigenvalues are not resolved to full relative precision, which is what makes it fast).
 Eigen::VectorXd symmetricEigenvaluesAbsolute(const Eigen::MatrixXd& G);
 
-/// The exact solver (n x n symmetric eigenvalues), for tests.
+/// \brief The exact solver (n x n symmetric eigenvalues), for tests.
 void localKernelEigenvaluesExact(const Eigen::Matrix3Xd& points, double gamma, const LocalKpcaOptions& options,
                                  float* out);
 

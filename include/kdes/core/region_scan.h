@@ -14,11 +14,20 @@
 
 namespace kdes::core {
 
+/// \brief The organised cloud as three column-major coordinate arrays.
 struct RegionScanGrid {
   int width = 0, height = 0;
   std::vector<float> x, y, z;  ///< column-major, width * height each
 };
 
+/// \brief Appends the pixels of the window within `radius` of p0 (see the header comment).
+/// \param g           the grid
+/// \param p0          the centre (x, y, z), in double
+/// \param radius      ball radius (same unit as the grid)
+/// \param cmin, cmax  window columns, inclusive, inside the grid
+/// \param rmin, rmax  window rows, inclusive, inside the grid
+/// \param region      out (appended): row-major indices r * width + c
+/// \param sqr_dist    out (appended): float(d2) of each appended pixel
 void scanRegion(const RegionScanGrid& g, const double p0[3], double radius, int cmin, int cmax,
                 int rmin, int rmax, std::vector<int>& region, std::vector<float>& sqr_dist);
 

@@ -23,7 +23,7 @@ namespace kdes::core {
 
 class SizeKernelTable {
  public:
-  /// basis: the u_j (N); gamma: kernel width; projection: dim x N (rows applied to r).
+  /// \brief basis: the u_j (N); gamma: kernel width; projection: dim x N (rows applied to r).
   /// step h in metres; the table reaches max(u) + sqrt(-ln(1e-12) / gamma).
   SizeKernelTable(const Eigen::VectorXd& basis, double gamma, const Eigen::MatrixXd& projection,
                   double step = 0.0025);
@@ -32,17 +32,17 @@ class SizeKernelTable {
   double step() const { return step_; }
   double tableEnd() const { return d_end_; }
 
-  /// Scratch for accumulate(); one per thread.
+  /// \brief Scratch for accumulate(); one per thread.
   struct Workspace {
     std::vector<double> weights;
     std::vector<double> acc;
   };
 
-  /// out[0..dim) = (1/n) sum_p g(d[p]) (cubic-binned); n must be > 0. Negative or NaN
+  /// \brief out[0..dim) = (1/n) sum_p g(d[p]) (cubic-binned); n must be > 0. Negative or NaN
   /// distances are a programming error (not checked in release builds).
   void accumulate(const float* d, int n, float* out, Workspace& ws) const;
 
-  /// The exact (1/n) sum_p E k(d_p, u), for tests and far distances.
+  /// \brief The exact (1/n) sum_p E k(d_p, u), for tests and far distances.
   void exact(const float* d, int n, float* out) const;
 
  private:

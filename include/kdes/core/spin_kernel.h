@@ -45,14 +45,14 @@ struct SpinKernelParams {
   int mapSize() const { return n_angles * n_eta * n_zeta; }
 };
 
-/// 2 x n_angles: columns (sin t, cos t).
+/// \brief 2 x n_angles: columns (sin t, cos t).
 Eigen::MatrixXd spinAngleBasis(const SpinKernelParams& p);
-/// 2 x (n_eta n_zeta): columns (x, y), x fastest.
+/// \brief 2 x (n_eta n_zeta): columns (x, y), x fastest.
 Eigen::MatrixXd spinCoordinateBasis(const SpinKernelParams& p);
-/// Gram matrix of the joint basis (angle fastest), the input of learnKernelPCA.
+/// \brief Gram matrix of the joint basis (angle fastest), the input of learnKernelPCA.
 Eigen::MatrixXd spinJointGram(const SpinKernelParams& p);
 
-/// The attributes of one neighbour p (normal n) of the reference p0 (normal n0), computed in
+/// \brief The attributes of one neighbour p (normal n) of the reference p0 (normal n0), computed in
 /// double: eta = n0 . (p - p0), zeta = sqrt(max(0, |p - p0|^2 - eta^2)), cos beta =
 /// n0 . n / |n| clamped to [-1, 1] (0 when n = 0: a missing normal, as the package stores
 /// it), sin beta = sqrt(1 - cos^2).
@@ -62,7 +62,7 @@ struct SpinAttribute {
 SpinAttribute spinAttribute(const Eigen::Vector3d& p0, const Eigen::Vector3d& n0, const Eigen::Vector3d& p,
                             const Eigen::Vector3d& n);
 
-/// Per-point attributes of a region, structure of arrays.
+/// \brief Per-point attributes of a region, structure of arrays.
 struct SpinAttributes {
   std::vector<float> sin_beta, cos_beta, eta, zeta;
   void clear() { sin_beta.clear(); cos_beta.clear(); eta.clear(); zeta.clear(); }
@@ -76,7 +76,7 @@ struct SpinAttributes {
   int size() const { return static_cast<int>(eta.size()); }
 };
 
-/// The attributes of n neighbours at once, identical to spinAttribute point by point:
+/// \brief The attributes of n neighbours at once, identical to spinAttribute point by point:
 /// points and normals packed x, y, z floats (a missing normal given as 0, 0, 0), p0 and
 /// n0 in double. Replaces `out`'s contents. Vectorised (AVX2 double lanes, chosen at run
 /// time; the same IEEE operations per point in the same order).
@@ -85,7 +85,7 @@ void spinAttributes(const double* p0, const double* n0, const float* points, con
 
 class SpinKernelMap {
  public:
-  /// projection.E: dim x mapSize() (kernel-PCA rows); its Kronecker structure, when set,
+  /// \brief projection.E: dim x mapSize() (kernel-PCA rows); its Kronecker structure, when set,
   /// must come from the factors {K_angle, K_eta, K_zeta} of these params.
   SpinKernelMap(const SpinKernelParams& params, const KernelPCAProjection& projection);
 
@@ -97,15 +97,15 @@ class SpinKernelMap {
     std::vector<float> alpha, sigma, coords;
   };
 
-  /// out[0..dim) = E * (mean over points of a (x) s). n = attrs.size() > 0.
+  /// \brief out[0..dim) = E * (mean over points of a (x) s). n = attrs.size() > 0.
   void describe(const SpinAttributes& attrs, float* out, Workspace& ws) const;
-  /// The same through the dense 2500-dimensional map (reference for tests).
+  /// \brief The same through the dense 2500-dimensional map (reference for tests).
   void describeDense(const SpinAttributes& attrs, float* out, Workspace& ws) const;
 
   bool factored() const { return factored_; }
   int supportSize() const { return static_cast<int>(support_alpha_.size()); }
 
-  /// The exact mean kernel map (mapSize values, double), for tests.
+  /// \brief The exact mean kernel map (mapSize values, double), for tests.
   Eigen::VectorXd exactMap(const SpinAttributes& attrs) const;
 
  private:

@@ -28,10 +28,10 @@ struct WindowMoments {
 
 class BandWindowGrid {
  public:
-  /// A width x height grid, windows of half size `half_window` (>= 0).
+  /// \brief A width x height grid, windows of half size `half_window` (>= 0).
   BandWindowGrid(int width, int height, int half_window);
 
-  /// Pixel (row-major index) point and band depth; unset pixels are NaN (never counted).
+  /// \brief Pixel (row-major index) point and band depth; unset pixels are NaN (never counted).
   void set(std::size_t pixel, float x, float y, float z, double band_depth) {
     const std::size_t r = pixel / static_cast<std::size_t>(W_),
                       c = pixel % static_cast<std::size_t>(W_);
@@ -39,10 +39,10 @@ class BandWindowGrid {
     x_[k] = x, y_[k] = y, z_[k] = z, b_[k] = band_depth;
   }
 
-  /// Moments of `lanes` (1..4) centres (row, col), (row, col + 1), ... in the same row
+  /// \brief Moments of `lanes` (1..4) centres (row, col), (row, col + 1), ... in the same row
   /// (col + lanes <= width), with band = band_fraction * b0 per centre.
   void moments(int row, int col, int lanes, double band_fraction, WindowMoments* out) const;
-  /// Same, one centre at a time with scalar code (reference for tests).
+  /// \brief Same, one centre at a time with scalar code (reference for tests).
   void momentsScalar(int row, int col, double band_fraction, WindowMoments& out) const;
 
   int width() const { return W_; }
