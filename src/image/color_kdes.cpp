@@ -117,38 +117,35 @@ std::vector<Eigen::MatrixXd> colorBasisFactors(const ColorKDESParams& p) {
   return {Kc, Kc, Kc, Ks, Ks};
 }
 
-namespace detail {
-
 template <>
-struct DescriptorTraits<ColorKDESParams> {
-  using Params = ColorKDESParams;
+struct detail::DescriptorTraits<ColorKDESParams> {
   using Plan = FactorPlan;
   static constexpr const char* kName = kWho;
 
-  static void check(const Params& p) { checkParams(p); }
-
-  static void writeKey(std::ostream& key, const Params& p) {
+  static void writeKey(std::ostream& key, const ColorKDESParams& p) {
     key << "color:c" << p.color_grid << ":gc" << p.gamma_c << ":s" << p.spatial_grid << ":gs"
         << p.gamma_s;
   }
 
-  static std::vector<Eigen::MatrixXd> basisFactors(const Params& p) { return colorBasisFactors(p); }
+  static void check(const ColorKDESParams& p) { checkParams(p); }
 
-  static int basisSize(const Params& p) {
+  static std::vector<Eigen::MatrixXd> basisFactors(const ColorKDESParams& p) { return colorBasisFactors(p); }
+
+  static int basisSize(const ColorKDESParams& p) {
     return p.color_grid * p.color_grid * p.color_grid * p.spatial_grid * p.spatial_grid;
   }
 
-  static Plan plan(const core::KernelPCAProjection& projection, const Params& p) {
+  static Plan plan(const core::KernelPCAProjection& projection, const ColorKDESParams& p) {
     const Eigen::MatrixXd Ks = detail::spatialFactorOf(p);
     const int n = p.color_grid;
     return detail::makeFactorPlan(projection, {n, n, n}, Ks, Ks);
   }
 
-  static ConvertedImage convert(const Params& p, const cv::Mat& image, const cv::Mat& mask) {
+  static ConvertedImage convert(const ColorKDESParams& p, const cv::Mat& image, const cv::Mat& mask) {
     return convertColour(image, mask, p.resize, kWho);
   }
 
-  static void describe(const Params& p, const Plan& plan, const cv::Mat& pixels,
+  static void describe(const ColorKDESParams& p, const Plan& plan, const cv::Mat& pixels,
                        const std::vector<core::GridPatch>& patches, Eigen::MatrixXf& values) {
     const ColorAttributes a = colorAttributes(pixels, p);
     const std::vector<Eigen::MatrixXf> raw = colorFactorsFast(pixels, a, p);
@@ -160,7 +157,7 @@ struct DescriptorTraits<ColorKDESParams> {
     values *= patchScales(a, patches, p).cast<float>().asDiagonal();
   }
 
-  static Eigen::MatrixXd kernelMaps(const Params& p, const cv::Mat& pixels, const std::vector<core::GridPatch>& patches) {
+  static Eigen::MatrixXd kernelMaps(const ColorKDESParams& p, const cv::Mat& pixels, const std::vector<core::GridPatch>& patches) {
     const ColorAttributes a = colorAttributes(pixels, p);
     const std::vector<Eigen::MatrixXd> f = colorFactors<double>(a, p);
     const Eigen::Index P = a.weight.size(), n = p.color_grid;
@@ -176,7 +173,7 @@ struct DescriptorTraits<ColorKDESParams> {
     return maps;
   }
 
-  static double multiplyAdds(const Params& p, const Plan& plan, int width, int height,
+  static double multiplyAdds(const ColorKDESParams& p, const Plan& plan, int width, int height,
                              const std::vector<core::GridPatch>& grid_patches) {
     const double P = static_cast<double>(width) * height;
     const double n = p.color_grid;
@@ -185,8 +182,6 @@ struct DescriptorTraits<ColorKDESParams> {
     return madds + detail::tiledMapMadds(plan, grid_patches, height, p.grid.patch_size, p.grid.step);
   }
 };
-
-}  // namespace detail
 
 template class DenseImageDescriptor<ColorKDESParams>;
 

@@ -148,40 +148,37 @@ std::vector<Eigen::MatrixXd> gradientBasisFactors(const GradientKDESParams& p) {
   return f;
 }
 
-namespace detail {
-
 template <>
-struct DescriptorTraits<GradientKDESParams> {
-  using Params = GradientKDESParams;
+struct detail::DescriptorTraits<GradientKDESParams> {
   using Plan = FactorPlan;
   static constexpr const char* kName = kWho;
 
-  static void check(const Params& p) { checkParams(p); }
-
-  static void writeKey(std::ostream& key, const Params& p) {
+  static void writeKey(std::ostream& key, const GradientKDESParams& p) {
     key << "gradient:" << (p.orientation_basis == OrientationBasis::Grid ? "grid" : "circle") << ":"
         << p.orientation_grid << ":" << p.circle_points << ":go" << p.gamma_o << ":s"
         << p.spatial_grid << ":gs" << p.gamma_s;
   }
 
-  static std::vector<Eigen::MatrixXd> basisFactors(const Params& p) { return gradientBasisFactors(p); }
+  static void check(const GradientKDESParams& p) { checkParams(p); }
 
-  static int basisSize(const Params& p) {
+  static std::vector<Eigen::MatrixXd> basisFactors(const GradientKDESParams& p) { return gradientBasisFactors(p); }
+
+  static int basisSize(const GradientKDESParams& p) {
     int n = 1;
     for (int s : attributeSizes(p)) n *= s;
     return n * p.spatial_grid * p.spatial_grid;
   }
 
-  static Plan plan(const core::KernelPCAProjection& projection, const Params& p) {
+  static Plan plan(const core::KernelPCAProjection& projection, const GradientKDESParams& p) {
     const Eigen::MatrixXd Ks = detail::spatialFactorOf(p);
     return detail::makeFactorPlan(projection, attributeSizes(p), Ks, Ks);
   }
 
-  static ConvertedImage convert(const Params& p, const cv::Mat& image, const cv::Mat& mask) {
+  static ConvertedImage convert(const GradientKDESParams& p, const cv::Mat& image, const cv::Mat& mask) {
     return convertToScalar(image, mask, p.resize, kWho);
   }
 
-  static void describe(const Params& p, const Plan& plan, const cv::Mat& pixels,
+  static void describe(const GradientKDESParams& p, const Plan& plan, const cv::Mat& pixels,
                        const std::vector<core::GridPatch>& patches, Eigen::MatrixXf& values) {
     const Gradients g = gradients(detail::toEigen(pixels), p);
     const std::vector<Eigen::MatrixXf> raw = orientationFactorsFast(g, p);
@@ -193,7 +190,7 @@ struct DescriptorTraits<GradientKDESParams> {
     values *= detail::contrastScalesOf(g.mag, patches, p).cast<float>().asDiagonal();
   }
 
-  static Eigen::MatrixXd kernelMaps(const Params& p, const cv::Mat& pixels, const std::vector<core::GridPatch>& patches) {
+  static Eigen::MatrixXd kernelMaps(const GradientKDESParams& p, const cv::Mat& pixels, const std::vector<core::GridPatch>& patches) {
     const Gradients g = gradients(detail::toEigen(pixels), p);
     const std::vector<Eigen::MatrixXd> f = orientationFactors<double>(g, p);
     const Eigen::Index P = g.mag.size();
@@ -213,7 +210,7 @@ struct DescriptorTraits<GradientKDESParams> {
     return maps;
   }
 
-  static double multiplyAdds(const Params& p, const Plan& plan, int width, int height,
+  static double multiplyAdds(const GradientKDESParams& p, const Plan& plan, int width, int height,
                              const std::vector<core::GridPatch>& grid_patches) {
     const double P = static_cast<double>(width) * height;
     const double filt = p.sigma_edge > 0 ? 4.0 * std::ceil(p.sigma_edge) + 1 : 5;
@@ -224,8 +221,6 @@ struct DescriptorTraits<GradientKDESParams> {
     return madds + detail::tiledMapMadds(plan, grid_patches, height, p.grid.patch_size, p.grid.step);
   }
 };
-
-}  // namespace detail
 
 template class DenseImageDescriptor<GradientKDESParams>;
 

@@ -86,36 +86,33 @@ void lbpPatterns(const cv::Mat& values, cv::Mat& pattern, cv::Mat& stddev) {
     }
 }
 
-namespace detail {
-
 template <>
-struct DescriptorTraits<LBPKDESParams> {
-  using Params = LBPKDESParams;
+struct detail::DescriptorTraits<LBPKDESParams> {
   using Plan = PatternPlan;
   static constexpr const char* kName = kWho;
 
-  static void check(const Params& p) { checkParams(p); }
-
-  static void writeKey(std::ostream& key, const Params& p) {
+  static void writeKey(std::ostream& key, const LBPKDESParams& p) {
     key << "lbp:gb" << p.gamma_b << ":s" << p.spatial_grid << ":gs" << p.gamma_s;
   }
 
-  static std::vector<Eigen::MatrixXd> basisFactors(const Params& p) { return lbpBasisFactors(p); }
+  static void check(const LBPKDESParams& p) { checkParams(p); }
 
-  static int basisSize(const Params& p) {
+  static std::vector<Eigen::MatrixXd> basisFactors(const LBPKDESParams& p) { return lbpBasisFactors(p); }
+
+  static int basisSize(const LBPKDESParams& p) {
     return kLbpPatterns * p.spatial_grid * p.spatial_grid;
   }
 
-  static Plan plan(const core::KernelPCAProjection& projection, const Params& p) {
+  static Plan plan(const core::KernelPCAProjection& projection, const LBPKDESParams& p) {
     const Eigen::MatrixXd Ks = detail::spatialFactorOf(p);
     return detail::makePatternPlan(projection, bitGrams(p.gamma_b), Ks, Ks);
   }
 
-  static ConvertedImage convert(const Params& p, const cv::Mat& image, const cv::Mat& mask) {
+  static ConvertedImage convert(const LBPKDESParams& p, const cv::Mat& image, const cv::Mat& mask) {
     return convertToScalar(image, mask, p.resize, kWho);
   }
 
-  static void describe(const Params& params, const Plan& plan, const cv::Mat& pixels,
+  static void describe(const LBPKDESParams& params, const Plan& plan, const cv::Mat& pixels,
                        const std::vector<core::GridPatch>& patches, Eigen::MatrixXf& values) {
     const Attributes a = lbpAttributes(detail::toEigen(pixels));
     const int ps = params.grid.patch_size, np = plan.n_patterns;
@@ -143,7 +140,7 @@ struct DescriptorTraits<LBPKDESParams> {
     values *= detail::contrastScalesOf(a.stddev, patches, params).cast<float>().asDiagonal();
   }
 
-  static Eigen::MatrixXd kernelMaps(const Params& params, const cv::Mat& pixels, const std::vector<core::GridPatch>& patches) {
+  static Eigen::MatrixXd kernelMaps(const LBPKDESParams& params, const cv::Mat& pixels, const std::vector<core::GridPatch>& patches) {
     const int ps = params.grid.patch_size, ns = params.spatial_grid;
     Eigen::MatrixXd maps(basisSize(params), static_cast<Eigen::Index>(patches.size()));
     const Attributes a = lbpAttributes(detail::toEigen(pixels));
@@ -168,7 +165,7 @@ struct DescriptorTraits<LBPKDESParams> {
     return maps;
   }
 
-  static double multiplyAdds(const Params& p, const Plan& plan, int width, int height,
+  static double multiplyAdds(const LBPKDESParams& p, const Plan& plan, int width, int height,
                              const std::vector<core::GridPatch>& patches) {
     const double ps2 = static_cast<double>(p.grid.patch_size) * p.grid.patch_size;
     const double npairs = static_cast<double>(plan.pair_a.size());
@@ -178,8 +175,6 @@ struct DescriptorTraits<LBPKDESParams> {
     return madds;
   }
 };
-
-}  // namespace detail
 
 template class DenseImageDescriptor<LBPKDESParams>;
 
