@@ -15,75 +15,54 @@
 // Since p_z takes 256 values, the map is computed through per-pattern tables: the
 // spatially weighted pattern histogram of the patch times Q = E (I (x) K_pattern)
 // (or, for the learned Kronecker projection, its few needed columns).
+//
+// Input: CV_16UC1 depth (mm) or CV_8UC3 colour (BGR), converted by convertToScalar()
+// (input_conversion.h). compute(), the mask and the output: dense_image_kdes.h.
 #include <Eigen/Core>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "kdes/core/kpca.h"
-#include "kdes/core/local_descriptors.h"
-#include "kdes/image/common.h"
+#include "kdes/image/dense_image_kdes.h"
 
 namespace kdes::image {
 
-namespace detail {
-struct PatternPlan;
-}
-
+/// \brief Parameters of LBPKDES (package defaults).
 struct LBPKDESParams {
   GridParams grid;                ///< 16 x 16 patches every 8 px
   WeightNormalization weights = WeightNormalization::Package;
   double contrast = 0.8;          ///< package
   double paper_epsilon = 1e-4;    ///< paper variant (assumed value)
   double gamma_b = 3.0;           ///< package kparam(1:8): exp(-3 Hamming distance)
-  int spatial_grid = 5;
-  double gamma_s = 3.0;
-  int dim = 200;
+  int spatial_grid = 5;           ///< 5 x 5 over [0, 1]^2
+  double gamma_s = 3.0;           ///< spatial kernel width
+  int dim = 200;                  ///< descriptor dimension
   core::KpcaNormalization normalization = core::KpcaNormalization::Package;
   ResizeRule resize;              ///< colour input only
 };
 
-class LBPKDES {
- public:
-  static constexpr int kPatterns = 256;
+/// \brief Number of local binary patterns (8 bits).
+constexpr int kLbpPatterns = 256;
 
-  explicit LBPKDES(const LBPKDESParams& params = {});
-  ~LBPKDES();
-  LBPKDES(const LBPKDES&);
-  LBPKDES& operator=(const LBPKDES&);
+/// \brief Local binary pattern kernel descriptor of a depth map or of a colour crop's
+/// intensity (see the header comment): compute(), setProjection() (e.g. the golden
+/// reference's regenerated lbpkdes eigvectors: its LBP eigenspace is degenerate, so a
+/// learned basis is only equal up to rotations), rawKernelMaps() as in DenseImageKDES;
+/// basisSize() = 256 patterns x spatial (25) = 6400.
+using LBPKDES = DenseImageDescriptor<LBPKDESParams>;
+extern template class DenseImageDescriptor<LBPKDESParams>;
 
-  const LBPKDESParams& params() const { return params_; }
-  void setParams(const LBPKDESParams& params);
+/// \brief Per pixel pattern and standard deviation of a converted image: the attributes
+/// every LBP map is built from.
+/// \param values   CV_64FC1 (as convertToScalar() gives)
+/// \param pattern  out: CV_8UC1 pattern p_z
+/// \param stddev   out: CV_64FC1 standard deviation s_z
+void lbpPatterns(const cv::Mat& values, cv::Mat& pattern, cv::Mat& stddev);
 
-  /// Uses an explicit projection (dim x 6400), e.g. the golden reference's regenerated
-  /// lbpkdes eigvectors (its LBP eigenspace is degenerate, so a learned basis is only
-  /// equal up to rotations). Precomputes E (I (x) K_pattern). Not thread-safe against
-  /// concurrent compute().
-  void setProjection(const Eigen::MatrixXd& E);
-  const core::KernelPCAProjection& projection() const { return *projection_; }
-  int basisSize() const { return kPatterns * params_.spatial_grid * params_.spatial_grid; }
-
-  /// image: CV_16UC1 depth (mm) or CV_8UC3 colour (BGR); mask as in common.h.
-  void compute(const cv::Mat& image, const cv::Mat& mask, LocalDescriptors& out) const;
-  LocalDescriptors compute(const cv::Mat& image, const cv::Mat& mask = cv::Mat()) const;
-
-  /// Un-projected kernel maps (6400 x patches, double).
-  Eigen::MatrixXd rawKernelMaps(const cv::Mat& image, const cv::Mat& mask = cv::Mat()) const;
-
-  /// Per pixel pattern (CV_8UC1) and standard deviation (CV_64FC1) of a prepared CV_64FC1
-  /// image: the attributes every map is built from.
-  static void patterns(const cv::Mat& values, cv::Mat& pattern, cv::Mat& stddev);
-
-  double flopsPerFrame(int width, int height) const;
-
- private:
-  void rebuild();
-  LBPKDESParams params_;
-  std::shared_ptr<const core::KernelPCAProjection> projection_;
-  std::shared_ptr<const detail::PatternPlan> plan_;
-};
-
-/// Factor Grams in learnKernelPCAKronecker order: 8 bit factors [[1, e], [e, 1]],
+/// \brief Factor Grams in learnKernelPCAKronecker order: 8 bit factors [[1, e], [e, 1]],
 /// e = exp(-gamma_b), then vertical and horizontal spatial factors.
+/// \param params  checked (std::invalid_argument)
 std::vector<Eigen::MatrixXd> lbpBasisFactors(const LBPKDESParams& params);
 
 }  // namespace kdes::image
