@@ -4,7 +4,8 @@
 The layers and what each may use are read from the build itself: each
 src/<folder>/CMakeLists.txt declares kdes_add_layer(<name> ... DEPENDS kdes_<layer> ...).
 A file of layer L (include/kdes/<folder>/..., src/<folder>/...) may include
-"kdes/<M>/..." only if M is L or a layer L depends on, directly or through others.
+"kdes/<M>/..." (or, from src/, "../<M>/...") only if M is L or a layer L depends on,
+directly or through others.
 The features folder holds two layers: its covariance* files are the covariance layer.
 Public headers (include/) may not include private ones (src/). The Layers table of
 docs/architecture.md must list the same layers in the same order as src/CMakeLists.txt.
@@ -103,6 +104,12 @@ def main():
                 errors.append(f"{rel}:{number}: public header includes private \"{target}\"")
                 continue
             used = included_layer(target)
+            if target.startswith("../"):  # another folder's private header: src/<layer>/...
+                resolved = (path.parent / target).resolve()
+                try:
+                    used = layer_of(resolved.relative_to(ROOT.resolve()))
+                except ValueError:
+                    used = None
             if used is None or used == layer:
                 continue
             if used not in deps:
