@@ -15,10 +15,10 @@ int main(int argc, char** argv) {
       "Videos 1, 2, 4 are filmed at 30, 45, 60 deg elevation; each is one turntable revolution.\n"
       "Categories: sphere, box, cylinder, cone, torus, mug, snowman.\n"
       "Examples:\n"
-      "  kdes_synth /tmp/synth                       # all categories, 3 instances, 12 frames/rev\n"
+      "  kdes_synth synth_out                        # all categories, 3 instances, 12 frames/rev\n"
       "  kdes_synth data/synthetic --seed 2011 --frames-per-revolution 5 \\\n"
       "      --categories sphere box cylinder cone torus mug --force\n"
-      "  kdes_synth /tmp/big --instances-per-category 4 --frames-per-revolution 36 --distance 1.0\n"
+      "  kdes_synth synth_big --instances-per-category 4 --frames-per-revolution 36 --distance 1.0\n"
       "Exit codes: 0 ok, 1 usage, 2 input/output error (e.g. files exist without --force).");
   std::string out_dir;
   kdes::synth::GeneratorOptions opt;

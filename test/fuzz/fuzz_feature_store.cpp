@@ -6,12 +6,13 @@
 #include <cstdint>
 #include <cstdio>
 #include <stdexcept>
+#include <filesystem>
 #include <string>
 
 #include "kdes/pipeline/feature_store.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const std::string path = "/tmp/kdes_fuzz_store_" + std::to_string(::getpid()) + ".h5";
+  static const std::string path = (std::filesystem::temp_directory_path() / ("kdes_fuzz_store_" + std::to_string(::getpid()) + ".h5")).string();
   if (std::FILE* f = std::fopen(path.c_str(), "wb")) {
     if (size) std::fwrite(data, 1, size, f);
     std::fclose(f);

@@ -6,12 +6,13 @@
 #include <cstdint>
 #include <cstdio>
 #include <stdexcept>
+#include <filesystem>
 #include <string>
 
 #include "kdes/io/model_archive.h"
 
 static std::string tempPath() {
-  static const std::string p = "/tmp/kdes_fuzz_archive_" + std::to_string(::getpid()) + ".h5";
+  static const std::string p = (std::filesystem::temp_directory_path() / ("kdes_fuzz_archive_" + std::to_string(::getpid()) + ".h5")).string();
   return p;
 }
 

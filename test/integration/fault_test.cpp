@@ -194,8 +194,8 @@ TEST_F(FaultTest, KilledAtRandomTimesAndTwiceResumesToTheSameStore) {
 
 TEST_F(FaultTest, FileSizeLimitGivesAClearErrorAndAResumableState) {
   // libhdf5 1.10 segfaulted in H5F__close when a real file was closed after a failed
-  // write; ModelArchive::save now builds the file in memory and writes it with one atomic
-  // write, so this is an ordinary write error (docs/reliability.md, Findings 1).
+  // write; the archive writer reserves the file's space before HDF5 writes, so this is an
+  // ordinary write error (docs/reliability.md, defect 1).
   const fs::path ref = reference();
   // (a) The limit hits the first part file (16 kB > 12 kB): nothing but the codebooks.
   {

@@ -53,7 +53,7 @@ struct FeatureStore {
   void putMetadata(io::ModelArchive& archive) const;
   /// The same file as save(), but each descriptor's matrix is released as soon as it is
   /// in the archive being written (the features are empty afterwards): a large merged
-  /// store needs about twice its size in memory (archive + HDF5 image), not three times.
+  /// store needs about its size in memory (the archive), not twice.
   void saveAndRelease(const std::string& path);
   /// Validates the archive and the store's consistency; throws io::ModelFileError. Reads
   /// the features of `descriptors` only (all when empty), each matrix straight into its
