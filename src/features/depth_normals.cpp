@@ -1,8 +1,13 @@
-// Explicit instantiations of DepthNormalEstimation for the stock point types.
+// Explicit instantiations of DepthNormalEstimation over PCL's point types with x, y, z and
+// the normal types, as PCL's own src/normal_3d.cpp does. For other types include
+// impl/depth_normals.hpp (or define PCL_NO_PRECOMPILE before depth_normals.h).
 #include "kdes/features/impl/depth_normals.hpp"
 
-template class kdes::DepthNormalEstimation<pcl::PointXYZ, pcl::Normal>;
-template class kdes::DepthNormalEstimation<pcl::PointXYZRGB, pcl::Normal>;
-template class kdes::DepthNormalEstimation<pcl::PointXYZRGBA, pcl::Normal>;
-template class kdes::DepthNormalEstimation<pcl::PointXYZ, pcl::PointNormal>;
-template class kdes::DepthNormalEstimation<pcl::PointXYZRGB, pcl::PointNormal>;
+#include <pcl/impl/instantiate.hpp>
+#include <pcl/point_types.h>
+
+#ifdef PCL_ONLY_CORE_POINT_TYPES
+PCL_INSTANTIATE_PRODUCT(DepthNormalEstimation, ((pcl::PointXYZ)(pcl::PointXYZRGB)(pcl::PointXYZRGBA))((pcl::Normal)(pcl::PointNormal)))
+#else
+PCL_INSTANTIATE_PRODUCT(DepthNormalEstimation, (PCL_XYZ_POINT_TYPES)(PCL_NORMAL_POINT_TYPES))
+#endif

@@ -1,8 +1,13 @@
-// Explicit instantiations of SpinKDES for the stock point types.
+// Explicit instantiations of SpinKDES over PCL's point types with x, y, z and with normals,
+// as PCL's own src/fpfh.cpp does. For other types include impl/spin_kdes.hpp (or define
+// PCL_NO_PRECOMPILE before spin_kdes.h).
 #include "kdes/features/impl/spin_kdes.hpp"
 
-template class kdes::SpinKDES<pcl::PointXYZ, pcl::Normal, kdes::SpinKDESSignature200>;
-template class kdes::SpinKDES<pcl::PointXYZRGB, pcl::Normal, kdes::SpinKDESSignature200>;
-template class kdes::SpinKDES<pcl::PointXYZRGBA, pcl::Normal, kdes::SpinKDESSignature200>;
-template class kdes::SpinKDES<pcl::PointNormal, pcl::PointNormal, kdes::SpinKDESSignature200>;
-template class kdes::SpinKDES<pcl::PointXYZRGBNormal, pcl::Normal, kdes::SpinKDESSignature200>;
+#include <pcl/impl/instantiate.hpp>
+#include <pcl/point_types.h>
+
+#ifdef PCL_ONLY_CORE_POINT_TYPES
+PCL_INSTANTIATE_PRODUCT(SpinKDES, ((pcl::PointXYZ)(pcl::PointXYZRGB)(pcl::PointXYZRGBA)(pcl::PointNormal)(pcl::PointXYZRGBNormal))((pcl::Normal)(pcl::PointNormal))((kdes::SpinKDESSignature200)))
+#else
+PCL_INSTANTIATE_PRODUCT(SpinKDES, (PCL_XYZ_POINT_TYPES)(PCL_NORMAL_POINT_TYPES)((kdes::SpinKDESSignature200)))
+#endif

@@ -5,9 +5,12 @@
 #include <pcl/features/normal_3d.h>
 #include <pcl/filters/extract_indices.h>
 #include <pcl/io/pcd_io.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/search/organized.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <iostream>
 #include <random>
@@ -676,6 +679,212 @@ TEST(CloudKDES, ToLocalDescriptorsDropsNaNAndKeepsPixels) {
   EXPECT_EQ(ld.positions(0, 0), px % 64);
   EXPECT_EQ(ld.positions(1, 0), px / 64);
   EXPECT_EQ(ld.values(0, 0), out[1].histogram[0]);
+}
+
+// ---------------------------------------------------------------- PCL conventions
+
+// A k-d tree that counts its radius searches (from any thread) and can be told to find
+// nothing: shows which search object the descriptors query.
+class CountingKdTree : public pcl::search::KdTree<pcl::PointXYZ> {
+ public:
+  using Ptr = std::shared_ptr<CountingKdTree>;
+  using pcl::search::KdTree<pcl::PointXYZ>::radiusSearch;
+  int radiusSearch(const pcl::PointXYZ& p, double radius, pcl::Indices& idx, std::vector<float>& d2,
+                   unsigned int max_nn = 0) const override {
+    ++calls;
+    if (find_nothing) {
+      idx.clear();
+      d2.clear();
+      return 0;
+    }
+    return pcl::search::KdTree<pcl::PointXYZ>::radiusSearch(p, radius, idx, d2, max_nn);
+  }
+  mutable std::atomic<int> calls{0};
+  bool find_nothing = false;
+};
+
+// The synthetic crop as an unorganized cloud of its finite points, with its normals.
+std::pair<Cloud::Ptr, Normals::Ptr> unorganizedCrop() {
+  auto cloud = syntheticCloud(40, 36);
+  auto normals = depthNormals(cloud);
+  Cloud::Ptr flat(new Cloud);
+  Normals::Ptr flat_n(new Normals);
+  for (std::size_t i = 0; i < cloud->size(); ++i)
+    if (std::isfinite((*cloud)[i].z) && (i % 3 == 0)) flat->push_back((*cloud)[i]), flat_n->push_back((*normals)[i]);
+  return {flat, flat_n};
+}
+
+template <typename F, typename Sig, typename Extra>
+void expectUserSearchMethodUsed(F& dflt, F& user, const Cloud::Ptr& cloud, Extra extra) {
+  pcl::PointCloud<Sig> a, b;
+  dflt.setInputCloud(cloud);
+  extra(dflt);
+  dflt.compute(a);
+  CountingKdTree::Ptr tree(new CountingKdTree);
+  user.setInputCloud(cloud);
+  user.setSearchMethod(tree);
+  extra(user);
+  user.compute(b);
+  ASSERT_EQ(a.size(), cloud->size());
+  EXPECT_EQ(maxAbsDiff(a, b), 0.0);  // the default k-d tree and a user's give the same regions
+  EXPECT_EQ(tree->calls.load(), static_cast<int>(cloud->size()));
+  EXPECT_EQ(user.getSearchMethod(), tree);  // kept, not replaced
+  tree->find_nothing = true;              // honoured: empty regions give NaN rows
+  user.compute(b);
+  for (std::size_t i = 0; i < b.size(); ++i) EXPECT_TRUE(isNaNRow(b[i])) << i;
+  EXPECT_FALSE(b.is_dense);
+}
+
+TEST(CloudKDES, UnorganizedCloudUsesTheSearchMethodTheUserSets) {
+  auto [cloud, normals] = unorganizedCrop();
+  {
+    kdes::KPCAShape<pcl::PointXYZ> a, b;
+    expectUserSearchMethodUsed<decltype(a), kdes::KPCAShapeSignature50>(a, b, cloud, [](auto&) {});
+  }
+  {
+    kdes::SpinKDES<pcl::PointXYZ, pcl::Normal> a, b;
+    expectUserSearchMethodUsed<decltype(a), kdes::SpinKDESSignature200>(
+        a, b, cloud, [&, n = normals](auto& f) { f.setInputNormals(n); });
+  }
+  {
+    kdes::SizeKDES<pcl::PointXYZ> a, b;
+    expectUserSearchMethodUsed<decltype(a), kdes::SizeKDESSignature50>(
+        a, b, cloud, [](auto& f) { f.setDefinition(kdes::SizeDefinition::Paper); });
+  }
+}
+
+TEST(CloudKDES, DefaultSearchMethodFollowsTheSurface) {
+  // Organized surface: an OrganizedNeighbor (never queried: regions are pixel windows),
+  // also for an unorganized keypoint sub-cloud; an unorganized one then gets a k-d tree
+  // again, so one object serves both kinds and matches fresh objects.
+  auto organized = syntheticCloud(40, 36);
+  auto [flat, flat_n] = unorganizedCrop();
+  (void)flat_n;
+  kdes::KPCAShape<pcl::PointXYZ> f, fresh_org, fresh_flat;
+  pcl::PointCloud<kdes::KPCAShapeSignature50> a, b, c, d;
+  f.setInputCloud(organized);
+  f.compute(a);
+  EXPECT_NE(dynamic_cast<pcl::search::OrganizedNeighbor<pcl::PointXYZ>*>(f.getSearchMethod().get()), nullptr);
+  f.setInputCloud(flat);
+  f.compute(b);
+  EXPECT_NE(dynamic_cast<pcl::search::KdTree<pcl::PointXYZ>*>(f.getSearchMethod().get()), nullptr);
+  fresh_org.setInputCloud(organized);
+  fresh_org.compute(c);
+  fresh_flat.setInputCloud(flat);
+  fresh_flat.compute(d);
+  EXPECT_EQ(maxAbsDiff(a, c), 0.0);
+  EXPECT_EQ(maxAbsDiff(b, d), 0.0);
+  // A keypoint sub-cloud of an organized surface: OrganizedNeighbor, no k-d tree.
+  kdes::KPCAShape<pcl::PointXYZ> g;
+  Cloud::Ptr sub(new Cloud);
+  for (int i : {300, 400, 500}) sub->push_back((*organized)[i]);
+  g.setInputCloud(sub);
+  g.setSearchSurface(organized);
+  g.compute(a);
+  EXPECT_EQ(a.size(), 3u);
+  EXPECT_NE(dynamic_cast<pcl::search::OrganizedNeighbor<pcl::PointXYZ>*>(g.getSearchMethod().get()), nullptr);
+}
+
+TEST(CloudKDES, GettersReturnWhatSettersSet) {
+  kdes::SizeKDES<pcl::PointXYZ> s;
+  s.setNumberOfThreads(3), s.setSeed(7), s.setGridStep(5), s.setWindowSize(21), s.setDenseGridByDefault(false);
+  EXPECT_EQ(s.getNumberOfThreads(), 3u);
+  EXPECT_EQ(s.getSeed(), 7u);
+  EXPECT_EQ(s.getGridStep(), 5);
+  EXPECT_EQ(s.getWindowSize(), 21);
+  EXPECT_FALSE(s.getDenseGridByDefault());
+  EXPECT_FALSE(s.getReferencePoint().has_value());
+  s.setReferencePoint(Eigen::Vector3f(1, 2, 3));
+  ASSERT_TRUE(s.getReferencePoint().has_value());
+  EXPECT_EQ(*s.getReferencePoint(), Eigen::Vector3f(1, 2, 3));
+  s.useCentroidReference();
+  EXPECT_FALSE(s.getReferencePoint().has_value());
+  s.setDefinition(kdes::SizeDefinition::Paper), s.setMaxPoints(9), s.setMinPoints(4), s.setGamma(2.5);
+  s.setBasis(0.1, 0.7, 30), s.setDimension(20), s.setNormalization(kdes::core::KpcaNormalization::Paper);
+  s.setTableStep(0.001);
+  EXPECT_EQ(s.getDefinition(), kdes::SizeDefinition::Paper);
+  EXPECT_EQ(s.getMaxPoints(), 9);
+  EXPECT_EQ(s.getMinPoints(), 4);
+  EXPECT_EQ(s.getGamma(), 2.5);
+  double lo = 0, hi = 0;
+  int n = 0;
+  s.getBasis(lo, hi, n);
+  EXPECT_EQ(lo, 0.1);
+  EXPECT_EQ(hi, 0.7);
+  EXPECT_EQ(n, 30);
+  EXPECT_EQ(s.getDimension(), 20);
+  EXPECT_EQ(s.getNormalization(), kdes::core::KpcaNormalization::Paper);
+  EXPECT_EQ(s.getTableStep(), 0.001);
+  EXPECT_EQ(s.getProjection(), nullptr);
+  const auto size_e = kdes::SizeKDES<pcl::PointXYZ>().projection();
+  s.setProjection(size_e);
+  EXPECT_EQ(s.getProjection(), size_e);
+
+  kdes::KPCAShape<pcl::PointXYZ> k;
+  k.setGamma(11), k.setMaxPoints(150), k.setMinPoints(7), k.setDimension(30), k.setDivideByCount(false);
+  k.setTolerance(1e-4), k.setMaxSeriesDegree(-1);
+  EXPECT_EQ(k.getGamma(), 11);
+  EXPECT_EQ(k.getMaxPoints(), 150);
+  EXPECT_EQ(k.getMinPoints(), 7);
+  EXPECT_EQ(k.getDimension(), 30);
+  EXPECT_FALSE(k.getDivideByCount());
+  EXPECT_EQ(k.getTolerance(), 1e-4);
+  EXPECT_EQ(k.getMaxSeriesDegree(), -1);
+
+  kdes::SpinKDES<pcl::PointXYZ, pcl::Normal> p;
+  kdes::core::SpinKernelParams params;
+  params.n_angles = 20;
+  p.setMinPoints(3), p.setMaxPoints(0), p.setSkipInvalidNormals(true), p.setKernelParams(params);
+  p.setDimension(100), p.setNormalization(kdes::core::KpcaNormalization::Paper);
+  EXPECT_EQ(p.getMinPoints(), 3);
+  EXPECT_EQ(p.getMaxPoints(), 0);
+  EXPECT_TRUE(p.getSkipInvalidNormals());
+  EXPECT_EQ(p.getKernelParams().n_angles, 20);
+  EXPECT_EQ(p.getDimension(), 100);
+  EXPECT_EQ(p.getNormalization(), kdes::core::KpcaNormalization::Paper);
+  EXPECT_EQ(p.getProjection(), nullptr);
+  p.usePaperRegion();
+  EXPECT_EQ(p.getRadiusSearch(), 0.04);
+  EXPECT_EQ(p.getMaxPoints(), 200);
+
+  kdes::DepthNormalEstimation<pcl::PointXYZ> ne;
+  ne.setHalfWindow(3), ne.setDepthBand(0.02), ne.setMinNeighbours(6), ne.setDepthQuantum(0.001);
+  ne.setOrientation(kdes::NormalOrientation::TowardsSensor), ne.setNumberOfThreads(2);
+  EXPECT_EQ(ne.getHalfWindow(), 3);
+  EXPECT_EQ(ne.getDepthBand(), 0.02);
+  EXPECT_EQ(ne.getMinNeighbours(), 6);
+  EXPECT_EQ(ne.getDepthQuantum(), 0.001);
+  EXPECT_EQ(ne.getOrientation(), kdes::NormalOrientation::TowardsSensor);
+  EXPECT_EQ(ne.getNumberOfThreads(), 2u);
+}
+
+TEST(CloudKDES, BaseGivesNaNRowsForInvalidKeypoints) {
+  // Explicit indices on an unorganized cloud, some at NaN points: those output positions
+  // are NaN rows with surface index -1, the others are described; is_dense false.
+  auto [cloud, normals] = unorganizedCrop();
+  Cloud::Ptr c(new Cloud(*cloud));
+  Normals::Ptr n(new Normals(*normals));
+  for (int i : {2, 9}) (*c)[i].x = (*c)[i].y = (*c)[i].z = kNaN;
+  auto idx = std::make_shared<pcl::Indices>(pcl::Indices{1, 2, 40, 9, 60});
+  auto check = [&](auto& f, const auto& out) {
+    ASSERT_EQ(out.size(), 5u);
+    EXPECT_FALSE(out.is_dense);
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      const bool invalid = i == 1 || i == 3;
+      EXPECT_EQ(isNaNRow(out[i]), invalid) << typeid(f).name() << " " << i;
+      EXPECT_EQ(f.getKeypointSurfaceIndices()[i] < 0, invalid) << i;
+      EXPECT_EQ(f.getKeypointIndices()[i], (*idx)[i]);
+    }
+  };
+  kdes::SizeKDES<pcl::PointXYZ> s;
+  kdes::KPCAShape<pcl::PointXYZ> k;
+  kdes::SpinKDES<pcl::PointXYZ, pcl::Normal> p;
+  pcl::PointCloud<kdes::SizeKDESSignature50> os;
+  pcl::PointCloud<kdes::KPCAShapeSignature50> ok;
+  pcl::PointCloud<kdes::SpinKDESSignature200> op;
+  s.setInputCloud(c), s.setIndices(idx), s.compute(os), check(s, os);
+  k.setInputCloud(c), k.setIndices(idx), k.compute(ok), check(k, ok);
+  p.setInputCloud(c), p.setInputNormals(n), p.setIndices(idx), p.compute(op), check(p, op);
 }
 
 // ---------------------------------------------------------------- normals

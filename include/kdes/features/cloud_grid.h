@@ -14,18 +14,27 @@
 
 namespace kdes {
 
+/** \brief Pixels of a keypoint's window before and after its reference pixel. */
 struct CloudGridWindow {
   int before = 19;  ///< pixels before the reference pixel (h - 1)
   int after = 21;   ///< pixels after it (w - h + 1)
+  /** \brief The window of the package for a window size.
+    * \param[in] window window size w (package 40)
+    */
   static CloudGridWindow forSize(int window) {
     const int h = (window + 1) / 2;  // MATLAB round(w / 2) for w >= 0
     return {h - 1, window - h + 1};
   }
 };
 
-/// Linear pixel indices (row * width + col) of the grid's reference pixels, package
-/// order, before any validity filtering. Empty when the cloud is narrower or shorter than
-/// h = round(window / 2) pixels.
+/** \brief Linear pixel indices (row * width + col) of the grid's reference pixels, package
+  * order, before any validity filtering. Empty when the cloud is narrower or shorter than
+  * h = round(window / 2) pixels.
+  * \param[in] width cloud width in pixels
+  * \param[in] height cloud height in pixels
+  * \param[in] step grid step g (package 8)
+  * \param[in] window window size w (package 40)
+  */
 std::vector<int> denseCloudGrid(int width, int height, int step = 8, int window = 40);
 
 }  // namespace kdes

@@ -16,6 +16,7 @@ struct RGBDFrame;
 
 namespace kdes {
 
+/** \brief Options of computeCovarianceDescriptor. */
 struct CovarianceDescriptorOptions {
   CovariancePointFeatureOptions
       features;                     ///< radius 2 cm, <= 2000 lattice points, mask, metric units
@@ -23,6 +24,7 @@ struct CovarianceDescriptorOptions {
   geometry::Intrinsics intrinsics;  ///< Kinect defaults of the RGB-D Object Dataset
 };
 
+/** \brief Descriptor and diagnostics of computeCovarianceDescriptorDetailed. */
 struct CovarianceDescriptorResult {
   Eigen::VectorXf descriptor;  ///< d(d+1)/2 values; all NaN on failure
   Eigen::MatrixXd covariance;  ///< raw d x d covariance (before the ridge); empty on failure
@@ -33,15 +35,24 @@ struct CovarianceDescriptorResult {
   bool ok() const { return failure_reason.empty(); }
 };
 
-/// Descriptor of `frame` for the feature set. Data problems (no colour when C/I/M are
-/// asked for, too few valid points) give an all-NaN descriptor and a reason; a malformed
-/// frame throws std::invalid_argument.
+/** \brief Covariance descriptor of `frame` for the feature set. Data problems (no colour
+  * when C/I/M are asked for, too few valid points) give an all-NaN descriptor and a reason.
+  * \param[in] frame RGB-D crop with its object mask
+  * \param[in] set the features entering the covariance
+  * \param[in] options point features, matrix and camera options
+  * \throws std::invalid_argument for a malformed frame
+  */
 CovarianceDescriptorResult computeCovarianceDescriptorDetailed(
     const io::RGBDFrame& frame, const CovarianceFeatureSet& set,
     const CovarianceDescriptorOptions& options = CovarianceDescriptorOptions());
 
-/// Same, from a code string (throws std::invalid_argument for an unknown letter); returns
-/// the descriptor and, if `failure_reason` is given, sets it (empty on success).
+/** \brief The same from a code string, returning the descriptor alone.
+  * \param[in] frame RGB-D crop with its object mask
+  * \param[in] codes feature set code string ("PCN", ...)
+  * \param[in] options point features, matrix and camera options
+  * \param[out] failure_reason if given, set to the reason (empty on success)
+  * \throws std::invalid_argument for an unknown letter or a malformed frame
+  */
 Eigen::VectorXf computeCovarianceDescriptor(
     const io::RGBDFrame& frame, const std::string& codes,
     const CovarianceDescriptorOptions& options = CovarianceDescriptorOptions(),

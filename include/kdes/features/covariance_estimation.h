@@ -41,6 +41,11 @@
 
 namespace kdes {
 
+/** \brief Covariance descriptor of one object (Fehr et al., ICRA 2014): one output point
+  * holding the vectorised log-covariance of the selected per-point features (file comment).
+  * \tparam PointInT per-point features with a float array `values` (CovariancePointFeatures)
+  * \tparam PointOutT output with exactly d(d+1)/2 floats in `values` (CovarianceSignatureM)
+  */
 template <typename PointInT, typename PointOutT>
 class CovarianceEstimation : public pcl::Feature<PointInT, PointOutT> {
  public:
@@ -52,39 +57,60 @@ class CovarianceEstimation : public pcl::Feature<PointInT, PointOutT> {
   using pcl::Feature<PointInT, PointOutT>::input_;
   using PointCloudOut = typename pcl::Feature<PointInT, PointOutT>::PointCloudOut;
 
-  /// Feature set: all 22; ridge 1e-6 trace/d; >= 32 points; all threads. (Constructor and
-  /// destructor are out of line so code using the stock instantiations needs no PCL impl.)
+  /** \brief Feature set: all 22; ridge 1e-6 trace/d; >= 32 points; all threads. (Constructor
+    * and destructor are out of line so code using the stock instantiations needs no PCL impl.)
+    */
   CovarianceEstimation();
   ~CovarianceEstimation() override;
 
-  /// Which of the 22 features enter the covariance (d = set.dimension()).
+  /** \brief Which of the 22 features enter the covariance.
+    * \param[in] set the feature set (d = set.dimension())
+    */
   void setFeatureSet(const CovarianceFeatureSet& set) { feature_set_ = set; }
-  /// Same, from a code string ("PCN", "PCIMIDNKk"); throws std::invalid_argument on a bad letter.
+  /** \brief Which of the 22 features enter the covariance, from a code string.
+    * \param[in] codes e.g. "PCN", "PCIMIDNKk"; std::invalid_argument on a bad letter
+    */
   void setFeatureSet(const std::string& codes) {
     feature_set_ = CovarianceFeatureSet::parse(codes);
   }
+  /** \brief The feature set. */
   const CovarianceFeatureSet& getFeatureSet() const { return feature_set_; }
 
-  /// Ridge and minimum point count (covariance_matrix.h).
+  /** \brief Ridge and minimum point count.
+    * \param[in] options see covariance_matrix.h
+    */
   void setMatrixOptions(const CovarianceMatrixOptions& options) { matrix_options_ = options; }
+  /** \brief Ridge and minimum point count. */
   const CovarianceMatrixOptions& getMatrixOptions() const { return matrix_options_; }
 
-  /// Threads used to gather the feature rows (0 = all cores); the result does not depend on it.
+  /** \brief Threads used to gather the feature rows; the result does not depend on it.
+    * \param[in] nr_threads number of threads, 0 = all cores (default)
+    */
   void setNumberOfThreads(unsigned int nr_threads = 0) { threads_ = nr_threads; }
+  /** \brief Threads used to gather the feature rows (0 = all cores). */
+  unsigned int getNumberOfThreads() const { return threads_; }
 
-  /// Computes the single output point (see the file comment). Hides pcl::Feature::compute
-  /// (as pcl::VFHEstimation does): the output has one point, not one per index.
+  /** \brief Computes the single output point (file comment). Hides pcl::Feature::compute
+    * (as pcl::VFHEstimation does): the output has one point, not one per index.
+    * \param[out] output one point; empty when initCompute fails
+    */
   void compute(PointCloudOut& output);
 
-  /// Raw covariance (d x d, before the ridge) of the last successful compute(); empty otherwise.
+  /** \brief Raw covariance (d x d, before the ridge) of the last successful compute(); empty otherwise. */
   const Eigen::MatrixXd& getCovarianceMatrix() const { return covariance_; }
-  /// Number of points that had every selected feature finite in the last compute().
+  /** \brief Number of points that had every selected feature finite in the last compute(). */
   int getNumberOfValidPoints() const { return num_valid_points_; }
-  /// Why the last compute() produced NaN or an empty output; empty after success.
+  /** \brief Why the last compute() produced NaN or an empty output; empty after success. */
   const std::string& getFailureReason() const { return failure_reason_; }
 
  protected:
+  /** \brief PCLBase::initCompute() (input and indices), then the feature set against PointOutT.
+    * Not pcl::Feature::initCompute(): the descriptor has no neighbourhood, so that call would
+    * demand a radius or k for nothing and build a k-d tree over the object's x, y, z on
+    * every compute(); the surface (setSearchSurface) and search method are not used.
+    */
   bool initCompute() override;
+  /** \brief Fills output[0] (called by compute() after initCompute()). */
   void computeFeature(PointCloudOut& output) override;
 
  private:

@@ -89,18 +89,22 @@ enum class CovarianceFeature : int {
 };
 // clang-format on
 
-/// Short name of feature `index` (0..21): "x", "y", "z", "r", ..., "Ixy", "M", "Dx",
-/// "Dy", "DM", "nx", "ny", "nz", "K", "c1", "c2".
+/** \brief Short name of a feature: "x", "y", "z", "r", ..., "Ixy", "M", "Dx", "Dy", "DM",
+  * "nx", "ny", "nz", "K", "c1", "c2".
+  * \param[in] index feature index 0..21 (CovarianceFeature)
+  */
 const char* covarianceFeatureName(int index);
 
-/// Which of the 22 features are used, parsed from a code string (see the file comment).
+/** \brief Which of the 22 features are used, parsed from a code string (file comment). */
 class CovarianceFeatureSet {
  public:
   /// Empty set (dimension 0).
   CovarianceFeatureSet() = default;
-  /// Parses e.g. "PCN", "PCIMIDNKk". Throws std::invalid_argument naming the string, the
-  /// offending character and its position for any letter other than P C I M D N K k, and
-  /// for an empty string.
+  /** \brief Parses a code string.
+    * \param[in] codes e.g. "PCN", "PCIMIDNKk"
+    * \throws std::invalid_argument naming the string, the offending character and its
+    * position for any letter other than P C I M D N K k, and for an empty string
+    */
   static CovarianceFeatureSet parse(const std::string& codes);
   /// All 22 features ("PCIMDNKk").
   static CovarianceFeatureSet all() { return parse("PCIMDNKk"); }
@@ -126,7 +130,7 @@ class CovarianceFeatureSet {
   std::vector<int> indices_;
 };
 
-/// The 15 feature sets of our evaluation table (docs/covariance.md), as code strings.
+/** \brief The 15 feature sets of the evaluation table (docs/covariance.md), as code strings. */
 std::vector<std::string> paperFeatureSets();
 
 enum class CovarianceFeatureUnits {
@@ -146,7 +150,7 @@ struct CovariancePointFeatureOptions {
   int num_threads = 1;  ///< OpenMP threads for the per-point loop (0 = all); same result for any
 };
 
-/// What computeCovariancePointFeatures produced.
+/** \brief What computeCovariancePointFeatures produced. */
 struct CovariancePointFeatureInfo {
   int object_pixels = 0;          ///< pixels with depth (inside the mask when used)
   int lattice_step = 1;           ///< s
@@ -154,12 +158,17 @@ struct CovariancePointFeatureInfo {
   std::string failure_reason;     ///< non-empty when nothing could be computed (e.g. no colour)
 };
 
-/// Computes the enabled features of `set` for the sampled object points of `frame`
-/// (depth CV_16UC1 mm, colour CV_8UC3 BGR, mask CV_8UC1 0/255, top_left 0-based), in
-/// `cloud` (unorganized, one point per sample; disabled features are NaN, and so are
-/// features that cannot be computed at a point). Data problems (no colour for C/I/M, no
-/// depth reading) leave `cloud` empty and set info.failure_reason; a malformed frame
-/// (wrong types or sizes) throws std::invalid_argument naming it.
+/** \brief Computes the enabled features of `set` for the sampled object points of `frame`.
+  * Data problems (no colour for C/I/M, no depth reading) leave `cloud` empty and set
+  * info.failure_reason.
+  * \param[in] frame depth CV_16UC1 mm, colour CV_8UC3 BGR, mask CV_8UC1 0/255, top_left 0-based
+  * \param[in] set the features to compute
+  * \param[out] cloud unorganized, one point per sample; disabled features are NaN, and so
+  * are features that cannot be computed at a point
+  * \param[in] options neighbourhood, sampling, depth range, units, threads
+  * \param[in] intrinsics camera of the frame
+  * \throws std::invalid_argument naming the problem for a malformed frame (wrong types or sizes)
+  */
 CovariancePointFeatureInfo computeCovariancePointFeatures(
     const io::RGBDFrame& frame, const CovarianceFeatureSet& set,
     pcl::PointCloud<CovariancePointFeatures>& cloud,

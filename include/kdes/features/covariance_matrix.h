@@ -25,7 +25,7 @@
 
 namespace kdes {
 
-/// How the covariance is made positive definite before the log.
+/** \brief How the covariance is made positive definite before the log. */
 struct CovarianceMatrixOptions {
   double relative_eps =
       1e-6;  ///< ridge = relative_eps * trace(C)/d (our choice; the paper gives none)
@@ -34,35 +34,50 @@ struct CovarianceMatrixOptions {
   int min_points = 32;
 };
 
-/// Number of values of the vectorised log-covariance for d features: d(d+1)/2.
+/** \brief Number of values of the vectorised log-covariance: d(d+1)/2.
+  * \param[in] d number of features
+  */
 constexpr int covarianceVectorSize(int d) { return d * (d + 1) / 2; }
 
-/// Sample covariance (1/(N-1)) of the rows of `features` (N x d), in double, two-pass,
-/// symmetrised. Throws std::invalid_argument when N < 2 or d < 1.
+/** \brief Sample covariance (1/(N-1)) of the rows, in double, two-pass, symmetrised.
+  * \param[in] features N x d matrix, one row per point (float; covarianceMatrixD: double)
+  * \throws std::invalid_argument when N < 2 or d < 1
+  */
 Eigen::MatrixXd covarianceMatrix(const Eigen::Ref<const Eigen::MatrixXf>& features);
 Eigen::MatrixXd covarianceMatrixD(const Eigen::Ref<const Eigen::MatrixXd>& features);
 
-/// C + eps I with eps = max(relative_eps trace(C)/d, absolute_eps); symmetrises first.
-/// Throws std::invalid_argument for a non-square or non-finite matrix.
+/** \brief C + eps I with eps = max(relative_eps trace(C)/d, absolute_eps); symmetrises first.
+  * \param[in] covariance d x d matrix C
+  * \param[in] options relative_eps and absolute_eps
+  * \throws std::invalid_argument for a non-square or non-finite matrix
+  */
 Eigen::MatrixXd regularizeCovariance(
     const Eigen::MatrixXd& covariance,
     const CovarianceMatrixOptions& options = CovarianceMatrixOptions());
 
-/// log of a symmetric positive-definite matrix by symmetric eigen-decomposition.
-/// Throws std::invalid_argument if the matrix is not square, not finite, or has an
-/// eigenvalue <= 0 (regularise first).
+/** \brief log of a symmetric positive-definite matrix by symmetric eigen-decomposition.
+  * \param[in] spd symmetric positive-definite matrix (regularise first)
+  * \throws std::invalid_argument if the matrix is not square, not finite, or has an eigenvalue <= 0
+  */
 Eigen::MatrixXd logSpd(const Eigen::MatrixXd& spd);
 
-/// Upper triangle, row by row, off-diagonals times sqrt(2) (see the file comment).
+/** \brief Upper triangle, row by row, off-diagonals times sqrt(2) (file comment).
+  * \param[in] symmetric d x d symmetric matrix
+  */
 Eigen::VectorXd vectorizeSymmetric(const Eigen::MatrixXd& symmetric);
-/// Inverse of vectorizeSymmetric; throws std::invalid_argument if the length is not d(d+1)/2.
+/** \brief Inverse of vectorizeSymmetric.
+  * \param[in] v d(d+1)/2 values
+  * \throws std::invalid_argument if the length is not d(d+1)/2
+  */
 Eigen::MatrixXd unvectorizeSymmetric(const Eigen::VectorXd& v);
 
-/// ||log A - log B||_F for two symmetric positive-definite matrices (regularise first
-/// if they may be singular). Throws as logSpd.
+/** \brief ||log A - log B||_F, the log-Euclidean distance. Throws as logSpd.
+  * \param[in] a symmetric positive-definite matrix (regularise first if it may be singular)
+  * \param[in] b symmetric positive-definite matrix of the same size
+  */
 double logEuclideanDistance(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b);
 
-/// Outcome of a descriptor computation from a feature matrix.
+/** \brief Outcome of a descriptor computation from a feature matrix. */
 struct LogCovarianceResult {
   Eigen::VectorXf descriptor;  ///< d(d+1)/2 values; all NaN on failure
   Eigen::MatrixXd covariance;  ///< raw covariance (before the ridge); empty on failure
@@ -71,9 +86,12 @@ struct LogCovarianceResult {
   bool ok() const { return failure_reason.empty(); }
 };
 
-/// Full chain on an N x d feature matrix: drops rows with any non-finite value, fails
-/// (all-NaN descriptor, reason set) with fewer than max(min_points, d + 1) rows left,
-/// else covariance -> ridge -> log -> vectorise.
+/** \brief Full chain: drops rows with any non-finite value, fails (all-NaN descriptor,
+  * reason set) with fewer than max(min_points, d + 1) rows left, else covariance -> ridge
+  * -> log -> vectorise.
+  * \param[in] features N x d feature matrix, one row per point
+  * \param[in] options ridge and minimum point count
+  */
 LogCovarianceResult logCovarianceDescriptor(
     const Eigen::Ref<const Eigen::MatrixXf>& features,
     const CovarianceMatrixOptions& options = CovarianceMatrixOptions());

@@ -21,11 +21,16 @@
 
 namespace kdes {
 
+/** \brief Which way DepthNormalEstimation orients the normals. */
 enum class NormalOrientation {
   AwayFromSensor,  ///< n . p >= 0 (reference package, default)
   TowardsSensor,   ///< n . p <= 0 (PCL's viewpoint convention)
 };
 
+/** \brief Normals of an organized cloud as the reference package computes them (file comment).
+  * \tparam PointInT input point type (x, y, z), organized
+  * \tparam PointOutT output type with normal_x, normal_y, normal_z and curvature (default pcl::Normal)
+  */
 template <typename PointInT, typename PointOutT = pcl::Normal>
 class DepthNormalEstimation : public pcl::Feature<PointInT, PointOutT> {
  public:
@@ -33,31 +38,63 @@ class DepthNormalEstimation : public pcl::Feature<PointInT, PointOutT> {
   using ConstPtr = std::shared_ptr<const DepthNormalEstimation<PointInT, PointOutT>>;
   using PointCloudOut = typename pcl::Feature<PointInT, PointOutT>::PointCloudOut;
 
-  DepthNormalEstimation() { this->feature_name_ = "DepthNormalEstimation"; }
+  /** \brief Package defaults. k = 1 (as pcl::IntegralImageNormalEstimation) only satisfies
+    * pcl::Feature::initCompute: the neighbours are the pixel window, never a search.
+    */
+  DepthNormalEstimation() {
+    this->feature_name_ = "DepthNormalEstimation";
+    this->k_ = 1;
+  }
 
-  /// Half window w (package 5: an 11 x 11 window).
+  /** \brief Half window w.
+    * \param[in] w half width (package 5: an 11 x 11 window), >= 1
+    */
   void setHalfWindow(int w) { half_window_ = w; }
+  /** \brief Half window w. */
   int getHalfWindow() const { return half_window_; }
-  /// Relative depth band (package 0.01).
+  /** \brief Relative depth band: neighbours with |z' - z| < band z.
+    * \param[in] band relative band (package 0.01)
+    */
   void setDepthBand(double band) { depth_band_ = band; }
+  /** \brief Relative depth band. */
   double getDepthBand() const { return depth_band_; }
-  /// Minimum number of window points in the band, centre included (package: more than 3).
+  /** \brief Minimum number of window points in the band, centre included.
+    * \param[in] n minimum (package 4: more than 3), >= 3
+    */
   void setMinNeighbours(int n) { min_neighbours_ = n; }
-  /// Depth quantum in metres for the band test (default 0: off). With 0.001 the test sees
-  /// round(z * 1000) / 1000 in double, exactly the reference's arithmetic on millimetre
-  /// depth maps: depth differences of exactly 1 % of the depth are common there, and their
-  /// float rounding decides membership (parity tests use it; it changes a few normals).
+  /** \brief Minimum number of window points in the band. */
+  int getMinNeighbours() const { return min_neighbours_; }
+  /** \brief Depth quantum for the band test.
+    * \param[in] q quantum in metres (default 0: off). With 0.001 the test sees
+    * round(z * 1000) / 1000 in double, exactly the reference's arithmetic on millimetre
+    * depth maps: depth differences of exactly 1 % of the depth are common there, and their
+    * float rounding decides membership (parity tests use it; it changes a few normals).
+    */
   void setDepthQuantum(double q) { depth_quantum_ = q; }
+  /** \brief Depth quantum for the band test (0 = off). */
+  double getDepthQuantum() const { return depth_quantum_; }
+  /** \brief Orientation of the normals.
+    * \param[in] o NormalOrientation::AwayFromSensor (default) or TowardsSensor
+    */
   void setOrientation(NormalOrientation o) { orientation_ = o; }
+  /** \brief Orientation of the normals. */
   NormalOrientation getOrientation() const { return orientation_; }
+  /** \brief Threads; results do not depend on it.
+    * \param[in] n number of threads, 0 = all cores (default)
+    */
   void setNumberOfThreads(unsigned int n = 0) { threads_ = n; }
+  /** \brief Threads (0 = all cores). */
+  unsigned int getNumberOfThreads() const { return threads_; }
 
  protected:
+  /** \brief Organized input, then pcl::Feature::initCompute(), then no separate surface and
+    * valid parameters.
+    */
   bool initCompute() override;
-
- private:
+  /** \brief Computes one normal per index (called by compute() after initCompute()). */
   void computeFeature(PointCloudOut& output) override;
 
+ private:
   int half_window_ = 5;      // package: win = 5
   double depth_band_ = 0.01;  // package: threshold = 0.01
   int min_neighbours_ = 4;   // package: sum(index) > 3

@@ -21,6 +21,11 @@
 
 namespace kdes {
 
+/** \brief Kernel PCA shape feature (Bo, Ren, Fox, IROS 2011) of each keypoint of a cloud;
+  * see the file comment for the maths and cloud_kdes_base.h for keypoints, regions and NaN.
+  * \tparam PointInT input and surface point type (x, y, z)
+  * \tparam PointOutT output type; must hold getDimension() floats (default 50)
+  */
 template <typename PointInT, typename PointOutT = KPCAShapeSignature50>
 class KPCAShape : public CloudKDESBase<PointInT, PointOutT, pcl::Feature<PointInT, PointOutT>> {
  public:
@@ -32,36 +37,49 @@ class KPCAShape : public CloudKDESBase<PointInT, PointOutT, pcl::Feature<PointIn
   /// Default gamma_k, 1/m^2, chosen by validation (docs/cloud_descriptors.md).
   static constexpr double kDefaultGamma = 30.0;
 
-  KPCAShape() {
-    this->feature_name_ = "KPCAShape";
-    this->search_radius_ = 0.04;  // paper: 4 cm
-  }
+  /** \brief Paper defaults: search radius 4 cm, at most 200 points; regions of fewer than 5 give NaN. */
+  KPCAShape() : Base("KPCAShape", 0.04, 200, 5) {}
 
+  /** \brief Width of the local kernel.
+    * \param[in] g gamma_k in 1/m^2 (default kDefaultGamma)
+    */
   void setGamma(double g) { gamma_ = g; }
+  /** \brief Width of the local kernel (1/m^2). */
   double getGamma() const { return gamma_; }
-  /// Points per keypoint (paper 200); 0 = all.
-  void setMaxPoints(int n) { max_points_ = n; }
-  /// Regions with fewer points give NaN (default 5).
-  void setMinPoints(int n) { min_points_ = n; }
-  /// Number of eigenvalues L; must equal PointOutT's size (checked in initCompute).
+  /** \brief Number of eigenvalues L.
+    * \param[in] dim must equal PointOutT's size (checked in initCompute; default 50)
+    */
   void setDimension(int dim) { options_.num_eigenvalues = dim; }
+  /** \brief Number of eigenvalues L. */
   int getDimension() const { return options_.num_eigenvalues; }
-  /// true (default): eigenvalues of K / n; false: of K (the paper's wording).
+  /** \brief Which matrix's eigenvalues are returned.
+    * \param[in] on true (default): of K / n; false: of K (the paper's wording)
+    */
   void setDivideByCount(bool on) { options_.divide_by_count = on; }
-  /// Accuracy of the fast path (max entrywise error of K); the exact solver runs otherwise.
+  /** \brief Whether the eigenvalues are those of K / n. */
+  bool getDivideByCount() const { return options_.divide_by_count; }
+  /** \brief Accuracy of the fast path; the exact solver runs when it cannot be met.
+    * \param[in] t maximum entrywise error of K
+    */
   void setTolerance(double t) { options_.tolerance = t; }
-  /// -1 disables the fast path (exact n x n eigenvalues always).
+  /** \brief Accuracy of the fast path (maximum entrywise error of K). */
+  double getTolerance() const { return options_.tolerance; }
+  /** \brief Highest degree of the Taylor feature expansion of the fast path.
+    * \param[in] d degree; -1 disables the fast path (exact n x n eigenvalues always)
+    */
   void setMaxSeriesDegree(int d) { options_.max_degree = d; }
+  /** \brief Highest degree of the fast path (-1: disabled). */
+  int getMaxSeriesDegree() const { return options_.max_degree; }
 
  protected:
-  bool initCompute() override;
-
- private:
+  bool checkParameters() override;
+  /** \brief Describes every keypoint (called by compute() after initCompute()). */
   void computeFeature(PointCloudOut& output) override;
 
+ private:
   double gamma_ = kDefaultGamma;
-  int max_points_ = 200;  // paper: at most 200 points
-  int min_points_ = 5;
+  using Base::max_points_;
+  using Base::min_points_;
   core::LocalKpcaOptions options_;
 };
 

@@ -23,58 +23,65 @@
 #include "kdes/core/kpca.h"
 #include "kdes/core/spin_kernel.h"
 #include "kdes/features/cloud_kdes_base.h"
+#include "kdes/features/kernel_pca_projected.h"
 #include "kdes/features/point_types.h"
 
 namespace kdes {
 
+/** \brief Spin (normal) kernel descriptor (Bo, Ren, Fox, IROS 2011) of each keypoint of a
+  * cloud with normals; see the file comment for the maths and cloud_kdes_base.h for
+  * keypoints, regions and NaN.
+  * \tparam PointInT input and surface point type (x, y, z)
+  * \tparam PointNT normal type (normal_x, normal_y, normal_z), one per surface point
+  * \tparam PointOutT output type; must hold getDimension() floats (default 200)
+  */
 template <typename PointInT, typename PointNT, typename PointOutT = SpinKDESSignature200>
 class SpinKDES
-    : public CloudKDESBase<PointInT, PointOutT, pcl::FeatureFromNormals<PointInT, PointNT, PointOutT>> {
+    : public CloudKDESBase<PointInT, PointOutT, pcl::FeatureFromNormals<PointInT, PointNT, PointOutT>>,
+      public KernelPCAProjected {
  public:
   using Ptr = std::shared_ptr<SpinKDES<PointInT, PointNT, PointOutT>>;
   using ConstPtr = std::shared_ptr<const SpinKDES<PointInT, PointNT, PointOutT>>;
   using Base = CloudKDESBase<PointInT, PointOutT, pcl::FeatureFromNormals<PointInT, PointNT, PointOutT>>;
   using PointCloudOut = typename Base::PointCloudOut;
 
-  SpinKDES() {
-    this->feature_name_ = "SpinKDES";
-    this->search_radius_ = 0.05;  // package: radius 0.05 m
-  }
+  /** \brief Package defaults: dimension 200 (kdesdim), search radius 5 cm, at most 256
+    * points (maxsample), regions of 10 points or fewer give NaN (more than minsample = 10).
+    */
+  SpinKDES() : Base("SpinKDES", 0.05, 256, 11), KernelPCAProjected(200) {}
 
-  /// The paper's region: 4 cm, at most 200 points.
+  /** \brief The paper's region: search radius 4 cm, at most 200 points. */
   void usePaperRegion() {
     this->search_radius_ = 0.04;
     max_points_ = 200;
   }
-  void setMinPoints(int n) { min_points_ = n; }
-  int getMinPoints() const { return min_points_; }
-  /// 0 = all candidates.
-  void setMaxPoints(int n) { max_points_ = n; }
-  int getMaxPoints() const { return max_points_; }
+  /** \brief Treatment of NaN normals (file comment).
+    * \param[in] on false (default): a NaN normal counts as the zero vector; true: such
+    * neighbours are dropped and such keypoints give NaN
+    */
   void setSkipInvalidNormals(bool on) { skip_invalid_normals_ = on; }
+  /** \brief Whether NaN normals are skipped. */
+  bool getSkipInvalidNormals() const { return skip_invalid_normals_; }
 
+  /** \brief Angle and spin-coordinate kernels (basis sizes and widths, core/spin_kernel.h).
+    * \param[in] p kernel parameters (package defaults)
+    */
   void setKernelParams(const core::SpinKernelParams& p) { params_ = p; }
+  /** \brief Angle and spin-coordinate kernels. */
   const core::SpinKernelParams& getKernelParams() const { return params_; }
-  void setDimension(int dim) { dim_ = dim; }
-  int getDimension() const { return dim_; }
-  void setNormalization(core::KpcaNormalization n) { normalization_ = n; }
-  /// Use this projection (dim x 2500) instead of the learned one, e.g. the reference's.
-  void setProjection(std::shared_ptr<const core::KernelPCAProjection> p) { projection_ = std::move(p); }
+  /** \brief The projection compute() uses with the current parameters (set, or learned once and cached). */
   std::shared_ptr<const core::KernelPCAProjection> projection() const;
 
  protected:
-  bool initCompute() override;
-
- private:
+  bool checkParameters() override;
+  /** \brief Describes every keypoint (called by compute() after initCompute()). */
   void computeFeature(PointCloudOut& output) override;
 
-  int min_points_ = 11;   // package: more than minsample = 10
-  int max_points_ = 256;  // package: maxsample 256
+ private:
   bool skip_invalid_normals_ = false;
   core::SpinKernelParams params_;
-  int dim_ = 200;  // package: kdesdim 200
-  core::KpcaNormalization normalization_ = core::KpcaNormalization::Package;
-  std::shared_ptr<const core::KernelPCAProjection> projection_;
+  using Base::max_points_;
+  using Base::min_points_;
   std::string map_key_;
   std::shared_ptr<const core::SpinKernelMap> map_;
 };

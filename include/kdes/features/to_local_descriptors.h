@@ -19,6 +19,13 @@
 
 namespace kdes {
 
+/** \brief The finite rows of a cloud descriptor's output with their pixel positions (file comment).
+  * \param[in] output descriptor output, a `float histogram[N]` per row
+  * \param[in] pixel_indices surface pixel index of each row, -1 for none
+  * \param[in] width image (surface) width in pixels
+  * \param[in] height image (surface) height in pixels
+  * \throws std::invalid_argument when the sizes do not agree or the image size is not positive
+  */
 template <typename PointOutT>
 LocalDescriptors toLocalDescriptors(const pcl::PointCloud<PointOutT>& output, const std::vector<int>& pixel_indices,
                                     int width, int height) {
@@ -50,7 +57,10 @@ LocalDescriptors toLocalDescriptors(const pcl::PointCloud<PointOutT>& output, co
   return out;
 }
 
-/// Convenience: the positions and image size straight from a computed feature object.
+/** \brief The same, with the positions and image size from a computed feature object.
+  * \param[in] output descriptor output of `feature`'s last compute()
+  * \param[in] feature a SizeKDES, KPCAShape or SpinKDES after compute()
+  */
 template <typename PointOutT, typename FeatureT>
 LocalDescriptors toLocalDescriptors(const pcl::PointCloud<PointOutT>& output, const FeatureT& feature) {
   return toLocalDescriptors(output, feature.getKeypointSurfaceIndices(), feature.getSurfaceWidth(),

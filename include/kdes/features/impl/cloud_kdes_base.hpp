@@ -12,35 +12,54 @@
 namespace kdes {
 
 template <typename PointInT, typename PointOutT, typename BaseT>
-bool CloudKDESBase<PointInT, PointOutT, BaseT>::initCloudCompute(bool needs_neighbours) {
-  const std::string& name = this->getClassName();
+void CloudKDESBase<PointInT, PointOutT, BaseT>::chooseDefaultSearch() {
+  const auto surface = this->surface_ ? this->surface_ : this->input_;
+  if (!surface) return;
+  const bool organized = surface->isOrganized();
+  // Keep the user's search object, and a default one that still fits the surface.
+  if (this->tree_ && (this->tree_ != default_tree_ || organized == default_tree_organized_)) return;
+  this->tree_.reset();
+  default_tree_.reset();
+  // pcl::Feature would build a k-d tree over an organized surface whose input is not
+  // organized; regions on an organized surface never search (pixel window).
+  if (organized) {
+    this->tree_.reset(new pcl::search::OrganizedNeighbor<PointInT>());
+    default_tree_ = this->tree_;
+    default_tree_organized_ = true;
+  }
+}
+
+template <typename PointInT, typename PointOutT, typename BaseT>
+bool CloudKDESBase<PointInT, PointOutT, BaseT>::initCompute() {
   keypoint_surface_.clear();
   keypoint_input_.clear();
-  if (!pcl::PCLBase<PointInT>::initCompute()) {
-    PCL_ERROR("[kdes::%s::initCompute] No input cloud set.\n", name.c_str());
-    return false;
+  chooseDefaultSearch();
+  const bool pcl_default_tree = !this->tree_;
+  // pcl::Feature (and FeatureFromNormals): input, empty input, surface_, tree_ on the
+  // surface, radius / k, normals. On failure it has already called deinitCompute().
+  if (!BaseT::initCompute()) return false;
+  if (pcl_default_tree) {
+    default_tree_ = this->tree_;
+    default_tree_organized_ = this->surface_->isOrganized();
   }
-  if (this->input_->points.empty()) {
-    PCL_ERROR("[kdes::%s::initCompute] input cloud is empty.\n", name.c_str());
-    return false;
-  }
-  if (!this->surface_) {
-    this->fake_surface_ = true;
-    this->surface_ = this->input_;
-  }
+  const std::string& name = this->getClassName();
+  const bool needs_neighbours = needsNeighbours();
+  bool ok = true;
   if (this->k_ != 0) {
     PCL_ERROR("[kdes::%s::initCompute] k-nearest search is not supported; use setRadiusSearch.\n", name.c_str());
-    BaseT::deinitCompute();
-    return false;
-  }
-  if (needs_neighbours && !(this->search_radius_ > 0)) {
+    ok = false;
+  } else if (needs_neighbours && !(this->search_radius_ > 0)) {
     PCL_ERROR("[kdes::%s::initCompute] search radius must be positive (got %f).\n", name.c_str(),
               this->search_radius_);
-    BaseT::deinitCompute();
-    return false;
-  }
-  if (grid_step_ < 1 || window_size_ < 1) {
+    ok = false;
+  } else if (grid_step_ < 1 || window_size_ < 1) {
     PCL_ERROR("[kdes::%s::initCompute] grid step and window size must be positive.\n", name.c_str());
+    ok = false;
+  } else if (max_points_ < 0) {
+    PCL_ERROR("[kdes::%s::initCompute] max points must be >= 0 (0 = all).\n", name.c_str());
+    ok = false;
+  }
+  if (!ok) {
     BaseT::deinitCompute();
     return false;
   }
@@ -78,9 +97,9 @@ bool CloudKDESBase<PointInT, PointOutT, BaseT>::initCloudCompute(bool needs_neig
         scan_grid_.z[c * H + r] = q.z;
       }
   }
-  if (needs_neighbours && !surface_organized_) {
-    if (!surface_tree_) surface_tree_.reset(new pcl::search::KdTree<PointInT>(false));
-    if (surface_tree_->getInputCloud() != this->surface_) surface_tree_->setInputCloud(this->surface_);
+  if (!checkParameters()) {
+    deinitCompute();
+    return false;
   }
   return true;
 }
@@ -171,7 +190,7 @@ void CloudKDESBase<PointInT, PointOutT, BaseT>::gatherRegion(std::size_t i, doub
   }
   pcl::Indices idx;
   std::vector<float> d2;
-  surface_tree_->radiusSearch(p0, radius, idx, d2);
+  this->tree_->radiusSearch(p0, radius, idx, d2);
   std::vector<std::pair<int, float>> pairs;
   pairs.reserve(idx.size());
   for (std::size_t k = 0; k < idx.size(); ++k)
@@ -181,6 +200,32 @@ void CloudKDESBase<PointInT, PointOutT, BaseT>::gatherRegion(std::size_t i, doub
     region.push_back(pr.first);
     sqr_dist.push_back(pr.second);
   }
+}
+
+template <typename PointInT, typename PointOutT, typename BaseT>
+template <typename Workspace, typename Describe>
+void CloudKDESBase<PointInT, PointOutT, BaseT>::describeKeypoints(PointCloudOut& output, int chunk,
+                                                                  Describe&& describe) const {
+  const auto& in = *this->input_;
+  const std::size_t K = keypoint_input_.size();
+  std::vector<char> described(K, 0);
+#pragma omp parallel num_threads(resolvedThreads())
+  {
+    Workspace ws;
+#pragma omp for schedule(dynamic, chunk)
+    for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(K); ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      const int s = keypoint_surface_[i];  // >= 0 only for a finite keypoint found in the surface
+      if (s < 0) continue;
+      described[i] = describe(i, s, in[keypoint_input_[i]], output[i].histogram, ws) ? 1 : 0;
+    }
+  }
+  output.is_dense = true;
+  for (std::size_t i = 0; i < K; ++i)
+    if (!described[i]) {
+      setNaN(output[i]);
+      output.is_dense = false;
+    }
 }
 
 template <typename PointInT, typename PointOutT, typename BaseT>

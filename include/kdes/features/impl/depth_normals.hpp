@@ -14,27 +14,22 @@ namespace kdes {
 template <typename PointInT, typename PointOutT>
 bool DepthNormalEstimation<PointInT, PointOutT>::initCompute() {
   const char* name = this->getClassName().c_str();
-  if (!pcl::PCLBase<PointInT>::initCompute()) {
-    PCL_ERROR("[kdes::%s::initCompute] No input cloud set.\n", name);
-    return false;
-  }
-  if (this->input_->points.empty()) {
-    PCL_ERROR("[kdes::%s::initCompute] input cloud is empty.\n", name);
-    return false;
-  }
-  if (!this->input_->isOrganized()) {
+  if (this->input_ && !this->input_->isOrganized()) {
     PCL_ERROR("[kdes::%s::initCompute] input cloud must be organized (height > 1).\n", name);
     return false;
   }
-  if (this->surface_ && this->surface_ != this->input_) {
+  // Input set and not empty, surface_ defaulting to the input (k = 1, see the constructor).
+  if (!pcl::Feature<PointInT, PointOutT>::initCompute()) return false;
+  bool ok = true;
+  if (this->surface_ != this->input_) {
     PCL_ERROR("[kdes::%s::initCompute] a separate search surface is not supported.\n", name);
-    return false;
-  }
-  if (half_window_ < 1 || !(depth_band_ > 0) || min_neighbours_ < 3) {
+    ok = false;
+  } else if (half_window_ < 1 || !(depth_band_ > 0) || min_neighbours_ < 3) {
     PCL_ERROR("[kdes::%s::initCompute] need half window >= 1, depth band > 0, min neighbours >= 3.\n", name);
-    return false;
+    ok = false;
   }
-  return true;
+  if (!ok) this->deinitCompute();
+  return ok;
 }
 
 template <typename PointInT, typename PointOutT>
@@ -130,3 +125,5 @@ void DepthNormalEstimation<PointInT, PointOutT>::computeFeature(PointCloudOut& o
 }
 
 }  // namespace kdes
+
+#define PCL_INSTANTIATE_DepthNormalEstimation(T, NT) template class kdes::DepthNormalEstimation<T, NT>;

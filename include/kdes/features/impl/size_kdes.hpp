@@ -48,25 +48,19 @@ std::shared_ptr<const core::SizeKernelTable> SizeKDES<PointInT, PointOutT>::tabl
 }
 
 template <typename PointInT, typename PointOutT>
-bool SizeKDES<PointInT, PointOutT>::initCompute() {
-  if (!this->initCloudCompute(definition_ == SizeDefinition::Paper)) return false;
+bool SizeKDES<PointInT, PointOutT>::checkParameters() {
   const char* name = this->getClassName().c_str();
-  bool ok = this->checkDimension(dim_);
-  if (ok && (basis_n_ < 1 || !(gamma_ > 0) || dim_ > basis_n_)) {
+  if (!this->checkDimension(dim_)) return false;
+  if (basis_n_ < 1 || !(gamma_ > 0) || dim_ > basis_n_) {
     PCL_ERROR("[kdes::%s::initCompute] need basis size >= dimension >= 1 and gamma > 0.\n", name);
-    ok = false;
+    return false;
   }
-  if (ok && projection_ && (projection_->dim() != dim_ || projection_->basisSize() != basis_n_)) {
+  if (projection_ && (projection_->dim() != dim_ || projection_->basisSize() != basis_n_)) {
     PCL_ERROR("[kdes::%s::initCompute] projection is %d x %d, expected %d x %d.\n", name, projection_->dim(),
               projection_->basisSize(), dim_, basis_n_);
-    ok = false;
+    return false;
   }
-  if (ok && max_points_ < 0) {
-    PCL_ERROR("[kdes::%s::initCompute] max points must be >= 0 (0 = all).\n", name);
-    ok = false;
-  }
-  if (!ok) this->deinitCompute();
-  return ok;
+  return true;
 }
 
 template <typename PointInT, typename PointOutT>
@@ -75,7 +69,6 @@ void SizeKDES<PointInT, PointOutT>::computeFeature(PointCloudOut& output) {
   const auto tab = table(E);
   const bool exact = !(table_step_ > 0);
   const auto& surf = *this->surface_;
-  const auto& in = *this->input_;
 
   // Candidate points of the package definition: every finite surface point.
   std::vector<int> valid;
@@ -88,54 +81,47 @@ void SizeKDES<PointInT, PointOutT>::computeFeature(PointCloudOut& output) {
   if (!valid.empty()) centroid /= static_cast<double>(valid.size());
   const Eigen::Vector3f ref = reference_ ? *reference_ : Eigen::Vector3f(centroid.cast<float>());
 
-  const std::size_t K = this->keypoint_input_.size();
-  std::vector<char> described(K, 0);
-#pragma omp parallel num_threads(this->resolvedThreads())
-  {
+  struct Workspace {
     std::vector<float> d;
     std::vector<int> pick, region;
     std::vector<float> sqr;
     std::vector<std::uint64_t> bitmap;
-    core::SizeKernelTable::Workspace ws;
-#pragma omp for schedule(dynamic, 8)
-    for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(K); ++ii) {
-      const std::size_t i = static_cast<std::size_t>(ii);
-      const int s = this->keypoint_surface_[i];
-      const PointInT& p0 = in[this->keypoint_input_[i]];
-      if (s < 0 || !this->isFinite(p0)) continue;
-      const std::uint64_t seed = core::deriveSeed(this->seed_, static_cast<std::uint64_t>(s));
-      d.clear();
-      if (definition_ == SizeDefinition::Package) {
-        if (valid.empty()) continue;
-        const int n = static_cast<int>(valid.size());
-        core::sampleDistinctFloyd(n, max_points_ == 0 ? n : max_points_, seed, bitmap, pick);
-        for (int k : pick) {
-          const PointInT& q = surf[valid[k]];
-          const float dx = q.x - p0.x, dy = q.y - p0.y, dz = q.z - p0.z;
-          d.push_back(std::sqrt(dx * dx + dy * dy + dz * dz));
+    core::SizeKernelTable::Workspace table;
+  };
+  this->template describeKeypoints<Workspace>(
+      output, 8, [&](std::size_t i, int s, const PointInT& p0, float* out, Workspace& ws) {
+        const std::uint64_t seed = core::deriveSeed(this->seed_, static_cast<std::uint64_t>(s));
+        std::vector<float>& d = ws.d;
+        std::vector<int>& pick = ws.pick;
+        std::vector<std::uint64_t>& bitmap = ws.bitmap;
+        // Candidates: every finite surface point (package) or the region (paper).
+        const bool package = definition_ == SizeDefinition::Package;
+        if (!package) {
+          this->gatherRegion(i, this->search_radius_, ws.region, ws.sqr);
+          if (static_cast<int>(ws.region.size()) < std::max(1, min_points_)) return false;
         }
-      } else {
-        this->gatherRegion(i, this->search_radius_, region, sqr);
-        if (static_cast<int>(region.size()) < std::max(1, min_points_)) continue;
-        const int n = static_cast<int>(region.size());
+        const std::vector<int>& candidates = package ? valid : ws.region;
+        if (candidates.empty()) return false;
+        const int n = static_cast<int>(candidates.size());
         core::sampleDistinctFloyd(n, max_points_ == 0 ? n : max_points_, seed, bitmap, pick);
-        for (int k : pick) d.push_back((surf[region[k]].getVector3fMap() - ref).norm());
-      }
-      if (exact)
-        tab->exact(d.data(), static_cast<int>(d.size()), output[i].histogram);
-      else
-        tab->accumulate(d.data(), static_cast<int>(d.size()), output[i].histogram, ws);
-      described[i] = 1;
-    }
-  }
-  output.is_dense = true;
-  for (std::size_t i = 0; i < K; ++i)
-    if (!described[i]) {
-      this->setNaN(output[i]);
-      output.is_dense = false;
-    }
+        d.clear();
+        if (package) {
+          for (int k : pick) {
+            const PointInT& q = surf[candidates[k]];
+            const float dx = q.x - p0.x, dy = q.y - p0.y, dz = q.z - p0.z;
+            d.push_back(std::sqrt(dx * dx + dy * dy + dz * dz));
+          }
+        } else {
+          for (int k : pick) d.push_back((surf[candidates[k]].getVector3fMap() - ref).norm());
+        }
+        if (exact)
+          tab->exact(d.data(), static_cast<int>(d.size()), out);
+        else
+          tab->accumulate(d.data(), static_cast<int>(d.size()), out, ws.table);
+        return true;
+      });
 }
 
 }  // namespace kdes
 
-#define KDES_INSTANTIATE_SizeKDES(T, OutT) template class kdes::SizeKDES<T, OutT>;
+#define PCL_INSTANTIATE_SizeKDES(T, OutT) template class kdes::SizeKDES<T, OutT>;

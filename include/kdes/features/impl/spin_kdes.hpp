@@ -35,31 +35,18 @@ std::shared_ptr<const core::KernelPCAProjection> SpinKDES<PointInT, PointNT, Poi
 }
 
 template <typename PointInT, typename PointNT, typename PointOutT>
-bool SpinKDES<PointInT, PointNT, PointOutT>::initCompute() {
-  if (!this->initCloudCompute(true)) return false;
+bool SpinKDES<PointInT, PointNT, PointOutT>::checkParameters() {
+  // Normals given, one per surface point: checked by pcl::FeatureFromNormals::initCompute.
   const char* name = this->getClassName().c_str();
-  auto fail = [this](bool ok) {
-    if (!ok) this->deinitCompute();
-    return ok;
-  };
-  if (!this->checkDimension(dim_)) return fail(false);
-  if (!this->normals_) {
-    PCL_ERROR("[kdes::%s::initCompute] no input normals given (setInputNormals).\n", name);
-    return fail(false);
-  }
-  if (this->normals_->size() != this->surface_->size()) {
-    PCL_ERROR("[kdes::%s::initCompute] %zu normals for %zu surface points.\n", name, this->normals_->size(),
-              this->surface_->size());
-    return fail(false);
-  }
-  if (params_.mapSize() < 1 || dim_ < 1 || dim_ > params_.mapSize() || min_points_ < 1 || max_points_ < 0) {
-    PCL_ERROR("[kdes::%s::initCompute] invalid kernel sizes, dimension or point limits.\n", name);
-    return fail(false);
+  if (!this->checkDimension(dim_)) return false;
+  if (params_.mapSize() < 1 || dim_ < 1 || dim_ > params_.mapSize() || min_points_ < 1) {
+    PCL_ERROR("[kdes::%s::initCompute] invalid kernel sizes, dimension or min points.\n", name);
+    return false;
   }
   if (projection_ && (projection_->dim() != dim_ || projection_->basisSize() != params_.mapSize())) {
     PCL_ERROR("[kdes::%s::initCompute] projection is %d x %d, expected %d x %d.\n", name, projection_->dim(),
               projection_->basisSize(), dim_, params_.mapSize());
-    return fail(false);
+    return false;
   }
   return true;
 }
@@ -78,9 +65,6 @@ void SpinKDES<PointInT, PointNT, PointOutT>::computeFeature(PointCloudOut& outpu
   const core::SpinKernelMap& kmap = *map_;
   const auto& surf = *this->surface_;
   const auto& normals = *this->normals_;
-  const auto& in = *this->input_;
-  const std::size_t K = this->keypoint_input_.size();
-  std::vector<char> described(K, 0);
   auto normalOf = [&](int idx, Eigen::Vector3d& n) {
     const PointNT& pn = normals[idx];
     if (!std::isfinite(pn.normal_x) || !std::isfinite(pn.normal_y) || !std::isfinite(pn.normal_z)) {
@@ -90,63 +74,57 @@ void SpinKDES<PointInT, PointNT, PointOutT>::computeFeature(PointCloudOut& outpu
     n = Eigen::Vector3d(pn.normal_x, pn.normal_y, pn.normal_z);
     return true;
   };
-#pragma omp parallel num_threads(this->resolvedThreads())
-  {
+  struct Workspace {
     std::vector<int> region, cand;
     std::vector<float> sqr, pts, nrm;
     core::SpinAttributes attrs;
-    core::SpinKernelMap::Workspace ws;
+    core::SpinKernelMap::Workspace map;
     core::SortedSampler sampler;
     std::vector<int> pick;
-#pragma omp for schedule(dynamic, 4)
-    for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(K); ++ii) {
-      const std::size_t i = static_cast<std::size_t>(ii);
-      const int s = this->keypoint_surface_[i];
-      const PointInT& p0 = in[this->keypoint_input_[i]];
-      if (s < 0 || !this->isFinite(p0)) continue;
-      Eigen::Vector3d n0;
-      if (!normalOf(s, n0) && skip_invalid_normals_) continue;
-      this->gatherRegion(i, this->search_radius_, region, sqr);
-      if (skip_invalid_normals_) {
-        cand.clear();
-        Eigen::Vector3d n;
-        for (int idx : region)
-          if (normalOf(idx, n)) cand.push_back(idx);
-        region.swap(cand);
-      }
-      const int count = static_cast<int>(region.size());
-      if (count < min_points_) continue;
-      sampler.sample(count, max_points_ == 0 ? count : max_points_,
-                     core::deriveSeed(this->seed_, static_cast<std::uint64_t>(s)), pick);
-      // Packed points and normals of the sample (a NaN normal as the zero vector), then all
-      // attributes at once (core::spinAttributes, identical to spinAttribute per point).
-      const int np = static_cast<int>(pick.size());
-      pts.resize(3 * static_cast<std::size_t>(np));
-      nrm.resize(3 * static_cast<std::size_t>(np));
-      for (int k = 0; k < np; ++k) {
-        const int idx = region[pick[k]];
-        const PointInT& q = surf[idx];
-        const PointNT& pn = normals[idx];
-        float* pk = pts.data() + 3 * k;
-        float* nk = nrm.data() + 3 * k;
-        pk[0] = q.x, pk[1] = q.y, pk[2] = q.z;
-        if (std::isfinite(pn.normal_x) && std::isfinite(pn.normal_y) && std::isfinite(pn.normal_z))
-          nk[0] = pn.normal_x, nk[1] = pn.normal_y, nk[2] = pn.normal_z;
-        else
-          nk[0] = nk[1] = nk[2] = 0.f;
-      }
-      const double c0[3] = {p0.x, p0.y, p0.z}, m0[3] = {n0.x(), n0.y(), n0.z()};
-      core::spinAttributes(c0, m0, pts.data(), nrm.data(), np, attrs);
-      kmap.describe(attrs, output[i].histogram, ws);
-      described[i] = 1;
-    }
-  }
-  output.is_dense = true;
-  for (std::size_t i = 0; i < K; ++i)
-    if (!described[i]) {
-      this->setNaN(output[i]);
-      output.is_dense = false;
-    }
+  };
+  this->template describeKeypoints<Workspace>(
+      output, 4, [&](std::size_t i, int s, const PointInT& p0, float* out, Workspace& ws) {
+        Eigen::Vector3d n0;
+        if (!normalOf(s, n0) && skip_invalid_normals_) return false;
+        std::vector<int>& region = ws.region;
+        this->gatherRegion(i, this->search_radius_, region, ws.sqr);
+        if (skip_invalid_normals_) {
+          ws.cand.clear();
+          Eigen::Vector3d n;
+          for (int idx : region)
+            if (normalOf(idx, n)) ws.cand.push_back(idx);
+          region.swap(ws.cand);
+        }
+        const int count = static_cast<int>(region.size());
+        if (count < min_points_) return false;
+        core::SortedSampler& sampler = ws.sampler;
+        std::vector<int>& pick = ws.pick;
+        sampler.sample(count, max_points_ == 0 ? count : max_points_,
+                       core::deriveSeed(this->seed_, static_cast<std::uint64_t>(s)), pick);
+        // Packed points and normals of the sample (a NaN normal as the zero vector), then all
+        // attributes at once (core::spinAttributes, identical to spinAttribute per point).
+        const int np = static_cast<int>(pick.size());
+        ws.pts.resize(3 * static_cast<std::size_t>(np));
+        ws.nrm.resize(3 * static_cast<std::size_t>(np));
+        for (int k = 0; k < np; ++k) {
+          const int idx = region[pick[k]];
+          const PointInT& q = surf[idx];
+          const PointNT& pn = normals[idx];
+          float* pk = ws.pts.data() + 3 * k;
+          float* nk = ws.nrm.data() + 3 * k;
+          pk[0] = q.x, pk[1] = q.y, pk[2] = q.z;
+          if (std::isfinite(pn.normal_x) && std::isfinite(pn.normal_y) && std::isfinite(pn.normal_z))
+            nk[0] = pn.normal_x, nk[1] = pn.normal_y, nk[2] = pn.normal_z;
+          else
+            nk[0] = nk[1] = nk[2] = 0.f;
+        }
+        const double c0[3] = {p0.x, p0.y, p0.z}, m0[3] = {n0.x(), n0.y(), n0.z()};
+        core::spinAttributes(c0, m0, ws.pts.data(), ws.nrm.data(), np, ws.attrs);
+        kmap.describe(ws.attrs, out, ws.map);
+        return true;
+      });
 }
 
 }  // namespace kdes
+
+#define PCL_INSTANTIATE_SpinKDES(T, NT, OutT) template class kdes::SpinKDES<T, NT, OutT>;
