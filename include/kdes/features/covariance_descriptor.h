@@ -10,7 +10,7 @@
 #include "kdes/features/covariance_matrix.h"
 #include "kdes/geometry/intrinsics.h"
 
-namespace kdes::io {
+namespace kdes::frames {
 struct RGBDFrame;
 }
 
@@ -43,7 +43,7 @@ struct CovarianceDescriptorResult {
   * \throws std::invalid_argument for a malformed frame
   */
 CovarianceDescriptorResult computeCovarianceDescriptorDetailed(
-    const io::RGBDFrame& frame, const CovarianceFeatureSet& set,
+    const frames::RGBDFrame& frame, const CovarianceFeatureSet& set,
     const CovarianceDescriptorOptions& options = CovarianceDescriptorOptions());
 
 /** \brief The same from a code string, returning the descriptor alone.
@@ -54,7 +54,7 @@ CovarianceDescriptorResult computeCovarianceDescriptorDetailed(
   * \throws std::invalid_argument for an unknown letter or a malformed frame
   */
 Eigen::VectorXf computeCovarianceDescriptor(
-    const io::RGBDFrame& frame, const std::string& codes,
+    const frames::RGBDFrame& frame, const std::string& codes,
     const CovarianceDescriptorOptions& options = CovarianceDescriptorOptions(),
     std::string* failure_reason = nullptr);
 

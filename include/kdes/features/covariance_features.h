@@ -69,7 +69,7 @@
 #include "kdes/features/covariance_point_types.h"
 #include "kdes/geometry/intrinsics.h"
 
-namespace kdes::io {
+namespace kdes::frames {
 struct RGBDFrame;
 }
 
@@ -170,7 +170,7 @@ struct CovariancePointFeatureInfo {
   * \throws std::invalid_argument naming the problem for a malformed frame (wrong types or sizes)
   */
 CovariancePointFeatureInfo computeCovariancePointFeatures(
-    const io::RGBDFrame& frame, const CovarianceFeatureSet& set,
+    const frames::RGBDFrame& frame, const CovarianceFeatureSet& set,
     pcl::PointCloud<CovariancePointFeatures>& cloud,
     const CovariancePointFeatureOptions& options = CovariancePointFeatureOptions(),
     const geometry::Intrinsics& intrinsics = geometry::Intrinsics());

@@ -12,7 +12,7 @@
 
 #include "kdes/geometry/intrinsics.h"
 
-namespace kdes::io {
+namespace kdes::frames {
 struct RGBDFrame;
 }
 
@@ -36,7 +36,7 @@ void backProject(const cv::Mat& depth, const cv::Point& top_left, const Intrinsi
                  const BackProjectionOptions& options = BackProjectionOptions());
 
 /// Back-projects a loaded frame (its depth, colour, mask and top-left).
-void backProject(const io::RGBDFrame& frame, const Intrinsics& intrinsics,
+void backProject(const frames::RGBDFrame& frame, const Intrinsics& intrinsics,
                  pcl::PointCloud<pcl::PointXYZRGB>& cloud,
                  const BackProjectionOptions& options = BackProjectionOptions());
 

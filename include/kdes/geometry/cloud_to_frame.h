@@ -8,12 +8,12 @@
 #include <pcl/point_types.h>
 
 #include "kdes/geometry/intrinsics.h"
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/rgbd_frame.h"
 
 namespace kdes::geometry {
 
 /// Throws std::invalid_argument when no point has a finite position in front of the
 /// camera (Z > 0). Points behind the camera or non-finite are ignored.
-io::RGBDFrame frameFromCloud(const pcl::PointCloud<pcl::PointXYZRGB>& cloud, const Intrinsics& intrinsics = Intrinsics());
+frames::RGBDFrame frameFromCloud(const pcl::PointCloud<pcl::PointXYZRGB>& cloud, const Intrinsics& intrinsics = Intrinsics());
 
 }  // namespace kdes::geometry

@@ -18,7 +18,7 @@
 #include <pcl/point_types.h>
 
 #include "kdes/core/local_descriptors.h"
-#include "kdes/io/dataset.h"
+#include "kdes/frames/dataset.h"
 #include "kdes/io/model_archive.h"
 #include "kdes/pipeline/config.h"
 
@@ -40,7 +40,7 @@ class LocalExtractor {
 
   /// Throws std::runtime_error naming the frame when a chosen descriptor cannot be
   /// computed (no colour for an RGB descriptor, covariance with too few points, ...).
-  FrameDescriptors extract(const io::RGBDFrame& frame) const;
+  FrameDescriptors extract(const frames::RGBDFrame& frame) const;
 
  private:
   struct Impl;
@@ -61,7 +61,7 @@ inline constexpr const char* kDepthOnlyCovarianceFeatures = "PDNKk";
 /// are reported as before). The set used is in the configuration every store and model
 /// records.
 std::string adaptCovarianceToDataset(PipelineConfig& config, const std::vector<DescriptorType>& types,
-                                     const io::Dataset& dataset);
+                                     const frames::Dataset& dataset);
 
 /// The local descriptors of a point-cloud descriptor (size, kpca, spin) of an organised
 /// cloud (metres, camera axes, NaN where no reading: geometry::backProject's output) with
@@ -84,7 +84,7 @@ struct CodebookOptions {
 /// (config.codebook.seed); from each, samples_per_frame local descriptors (seeded per
 /// frame); k-means with `words` words (fewer when there are fewer samples: the run says
 /// so) and EMK's G. Frames that fail to load are skipped (and logged). Deterministic.
-Codebooks learnCodebooks(const io::Dataset& dataset, const LocalExtractor& extractor,
+Codebooks learnCodebooks(const frames::Dataset& dataset, const LocalExtractor& extractor,
                          const CodebookOptions& options = CodebookOptions());
 
 /// Codebooks to/from an archive group "codebooks/<descriptor>".
@@ -103,7 +103,7 @@ std::vector<DescriptorType> colorDescriptors(const std::vector<DescriptorType>& 
 /// descriptors rgb-gradient need the colour images (<stem>_crop.png); none of the 12
 /// frames has one"). Frames with colour missing here and there are left to fail one by one.
 std::string missingColorReason(const std::vector<DescriptorType>& types, const PipelineConfig& config,
-                               const io::Dataset& dataset);
+                               const frames::Dataset& dataset);
 /// Whether codebooks learned with `stored` ({"descriptors": "...", "config": {...}}, the
 /// `config` entry of kdes_extract's codebooks.h5) serve `types` with `config`: empty if
 /// so, else what differs. Compared per descriptor: it must be among the stored ones, and
@@ -118,7 +118,7 @@ std::string codebookMismatch(const nlohmann::json& stored, const std::vector<Des
 class FeatureExtractor {
  public:
   FeatureExtractor(const PipelineConfig& config, const std::vector<DescriptorType>& types, Codebooks books);
-  std::map<std::string, Eigen::VectorXf> operator()(const io::RGBDFrame& frame) const;
+  std::map<std::string, Eigen::VectorXf> operator()(const frames::RGBDFrame& frame) const;
   const LocalExtractor& local() const { return local_; }
   const Codebooks& codebooks() const { return books_; }
 

@@ -32,7 +32,7 @@ class Recognizer {
   const FeatureExtractor& extractor() const { return extractor_; }
 
   /// Throws like FeatureExtractor when the frame cannot be described.
-  Prediction predict(const io::RGBDFrame& frame) const;
+  Prediction predict(const frames::RGBDFrame& frame) const;
   /// For features computed elsewhere (one column each).
   std::vector<Prediction> predictFeatures(const FeatureSet& X) const;
 
