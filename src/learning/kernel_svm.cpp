@@ -5,12 +5,14 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <cstdlib>
 #include <stdexcept>
+#include <mutex>
 #include <string>
 
 #include "kdes/core/sampling.h"
-#include "library_glue.h"
+#include "library_calls.h"
+#include "sparse_nodes.h"
+#include "training_input.h"
 
 namespace kdes::learning {
 
@@ -89,13 +91,10 @@ KernelSVMModel trainRows(std::vector<svm_node*>& rows, std::vector<double>& y, i
   return out;
 }
 
-// Sparse nodes of one dense column (zeros skipped), -1 terminated.
+// The sparse row of sample j of X in buf (reused across samples).
 void columnNodes(const Eigen::MatrixXf& X, Eigen::Index j, std::vector<svm_node>& buf) {
   buf.clear();
-  for (Eigen::Index i = 0; i < X.rows(); ++i)
-    if (X(i, j) != 0.f)
-      buf.push_back(svm_node{static_cast<int>(i + 1), static_cast<double>(X(i, j))});
-  buf.push_back(svm_node{-1, 0.0});
+  detail::appendNodes(X.col(j), -1.0, buf);
 }
 
 }  // namespace
@@ -116,15 +115,9 @@ const TrainingReport& KernelSVM::fit(const Eigen::MatrixXf& X, const std::vector
   detail::denseToNodes(X, -1.0, nodes, rows);
   std::vector<double> y(labels.begin(), labels.end());
   KernelSVMModel m;
-  TrainingReport report;
-  {
-    std::lock_guard<std::mutex> lock(detail::libraryMutex());
-    detail::OutputCapture capture(params_.verbose);
-    svm_set_print_string_function(&detail::printHook);
-    std::srand(params_.rand_seed);
-    m = trainRows(rows, y, static_cast<int>(X.rows()), params_);
-    detail::fillReport(capture.text(), report);
-  }
+  TrainingReport report =
+      detail::trainLocked(&svm_set_print_string_function, params_.verbose, params_.rand_seed,
+                          [&] { m = trainRows(rows, y, static_cast<int>(X.rows()), params_); });
   setModel(std::move(m));
   report_ = std::move(report);
   return report_;
@@ -152,16 +145,7 @@ void KernelSVM::setModel(KernelSVMModel m) {
                                 std::to_string(m.support_vectors.rows()) + ", " +
                                 std::to_string(m.rho.size()) + " rho values)");
   auto v = std::make_shared<LibsvmView>();
-  v->sv.resize(static_cast<std::size_t>(l));
-  std::vector<std::size_t> start(static_cast<std::size_t>(l));
-  for (Eigen::Index i = 0; i < l; ++i) {
-    start[i] = v->nodes.size();
-    for (Eigen::Index r = 0; r < m.dim; ++r)
-      if (m.support_vectors(r, i) != 0.0)
-        v->nodes.push_back(svm_node{static_cast<int>(r + 1), m.support_vectors(r, i)});
-    v->nodes.push_back(svm_node{-1, 0.0});
-  }
-  for (Eigen::Index i = 0; i < l; ++i) v->sv[i] = v->nodes.data() + start[i];
+  detail::denseToNodes(m.support_vectors, -1.0, v->nodes, v->sv);
   v->coef.resize(static_cast<std::size_t>(k - 1));
   for (int r = 0; r < k - 1; ++r) {
     v->coef[r].resize(static_cast<std::size_t>(l));
@@ -195,9 +179,7 @@ void KernelSVM::setModel(KernelSVMModel m) {
 }
 
 std::vector<int> KernelSVM::classes() const {
-  std::vector<int> c = model().labels;
-  std::sort(c.begin(), c.end());
-  return c;
+  return detail::distinctLabels(model().labels);
 }
 
 namespace {
@@ -279,9 +261,7 @@ std::vector<int> stratifiedFolds(const std::vector<int>& labels, int folds, std:
   if (static_cast<std::size_t>(folds) > labels.size())
     throw std::invalid_argument("stratifiedFolds: " + std::to_string(folds) + " folds for " +
                                 std::to_string(labels.size()) + " samples");
-  std::vector<int> cls(labels);
-  std::sort(cls.begin(), cls.end());
-  cls.erase(std::unique(cls.begin(), cls.end()), cls.end());
+  const std::vector<int> cls = detail::distinctLabels(labels);
   std::vector<int> fold(labels.size(), 0);
   std::size_t counter = 0;
   for (std::size_t c = 0; c < cls.size(); ++c) {

@@ -5,13 +5,14 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 #include <string>
 
 #include "kdes/learning/dual_cd_svm.h"
-#include "library_glue.h"
+#include "library_calls.h"
+#include "sparse_nodes.h"
+#include "training_input.h"
 
 namespace kdes::learning {
 
@@ -70,10 +71,7 @@ LinearSVM::LinearSVM(LinearSVMParams params) : params_(params) {
 }
 
 const TrainingReport& LinearSVM::fit(const Eigen::MatrixXf& X, const std::vector<int>& labels) {
-  detail::checkTrainingData("LinearSVM::fit", X, labels);
-  std::vector<Eigen::Index> columns(static_cast<std::size_t>(X.cols()));
-  for (Eigen::Index j = 0; j < X.cols(); ++j) columns[static_cast<std::size_t>(j)] = j;
-  return fit(X, columns, labels);
+  return fit(X, detail::allColumns(X), labels);
 }
 
 const TrainingReport& LinearSVM::fit(const Eigen::MatrixXf& X, const std::vector<Eigen::Index>& columns,
@@ -106,12 +104,7 @@ const TrainingReport& LinearSVM::fit(const Eigen::MatrixXf& X, const std::vector
     throw std::invalid_argument(std::string("LinearSVM: liblinear rejects the parameters: ") + err);
 
   LinearSVMModel m;
-  TrainingReport report;
-  {
-    std::lock_guard<std::mutex> lock(detail::libraryMutex());
-    detail::OutputCapture capture(params_.verbose);
-    set_print_string_function(&detail::printHook);
-    std::srand(params_.rand_seed);
+  auto train_liblinear = [&] {  // copies liblinear's weights out before freeing its model
     ::model* trained = ::train(&prob, &param);
     if (!trained) throw std::runtime_error("LinearSVM: liblinear train() failed");
     const int nr_class = trained->nr_class;
@@ -124,8 +117,9 @@ const TrainingReport& LinearSVM::fit(const Eigen::MatrixXf& X, const std::vector
     m.bias = params_.bias;
     m.dim = static_cast<int>(X.rows());
     free_and_destroy_model(&trained);
-    detail::fillReport(capture.text(), report);
-  }
+  };
+  TrainingReport report =
+      detail::trainLocked(&set_print_string_function, params_.verbose, params_.rand_seed, train_liblinear);
   setModel(std::move(m));
   report_ = std::move(report);
   return report_;
@@ -191,15 +185,11 @@ void LinearSVM::setModel(LinearSVMModel m) {
 }
 
 std::vector<int> LinearSVM::classes() const {
-  std::vector<int> c = model().labels;
-  std::sort(c.begin(), c.end());
-  return c;
+  return detail::distinctLabels(model().labels);
 }
 
 Eigen::MatrixXd LinearSVM::decisionValues(const Eigen::MatrixXf& X) const {
-  std::vector<Eigen::Index> all(static_cast<std::size_t>(X.cols()));
-  for (Eigen::Index j = 0; j < X.cols(); ++j) all[static_cast<std::size_t>(j)] = j;
-  return decisionValues(X, all);
+  return decisionValues(X, detail::allColumns(X));
 }
 
 Eigen::MatrixXd LinearSVM::decisionValues(const Eigen::MatrixXf& X, const std::vector<Eigen::Index>& columns) const {

@@ -10,11 +10,38 @@
 namespace kdes::learning {
 namespace {
 
-Eigen::MatrixXd column(const std::vector<double>& v) {
+Eigen::MatrixXd asColumn(const std::vector<double>& v) {
   return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
-std::vector<double> vec(const Eigen::MatrixXd& m) {
+std::vector<double> asVector(const Eigen::MatrixXd& m) {
   return std::vector<double>(m.data(), m.data() + m.size());
+}
+
+// Reads <group>/params through read(fields) (every key must be read); a missing, extra
+// or mistyped key is a ModelFileError naming the file and the group.
+template <typename Read>
+void readParams(const io::ModelArchive& a, const std::string& g, Read&& read) {
+  try {
+    io::JsonFields f(a.getJson(g + "/params"), "params");
+    read(f);
+    f.finish();
+  } catch (const std::invalid_argument& e) {
+    io::badGroup(a, g, e.what());
+  }
+}
+
+// The estimator configured by `params` with the learned `model` installed; a model that
+// does not fit the configuration is a ModelFileError naming the file and the group.
+template <typename Estimator, typename Params, typename Model>
+Estimator withModel(const io::ModelArchive& a, const std::string& g, const Params& params,
+                    Model model) {
+  try {
+    Estimator e(params);
+    e.setModel(std::move(model));
+    return e;
+  } catch (const std::invalid_argument& e) {
+    io::badGroup(a, g, e.what());
+  }
 }
 
 }  // namespace
@@ -37,8 +64,7 @@ void saveLinearSVM(io::ModelArchive& a, const std::string& g, const LinearSVM& s
 LinearSVM loadLinearSVM(const io::ModelArchive& a, const std::string& g) {
   io::expectGroupType(a, g, "linear_svm");
   LinearSVMParams p;
-  try {
-    io::JsonFields f(a.getJson(g + "/params"), "params");
+  readParams(a, g, [&](io::JsonFields& f) {
     p.solver = static_cast<LinearSolver>(f.get<int>("solver"));
     p.C = f.get<double>("C");
     p.bias = f.get<double>("bias");
@@ -48,22 +74,13 @@ LinearSVM loadLinearSVM(const io::ModelArchive& a, const std::string& g) {
     // name this build does not know (a newer kdes's solver) is an error, not a guess.
     p.implementation = f.has("implementation") ? parseLinearImplementation(f.get<std::string>("implementation"))
                                                : LinearImplementation::Liblinear;
-    f.finish();
-  } catch (const std::invalid_argument& e) {
-    io::badGroup(a, g, e.what());
-  }
+  });
   LinearSVMModel m;
   m.dim = a.getInts(g + "/dim", 1)[0];
   m.labels = a.getInts(g + "/labels");
   m.bias = p.bias;
   m.W = a.getMatrix<Eigen::MatrixXd>(g + "/weights", m.dim + (p.bias >= 0 ? 1 : 0));
-  try {
-    LinearSVM svm(p);
-    svm.setModel(std::move(m));
-    return svm;
-  } catch (const std::invalid_argument& e) {
-    io::badGroup(a, g, e.what());
-  }
+  return withModel<LinearSVM>(a, g, p, std::move(m));
 }
 
 void saveKernelSVM(io::ModelArchive& a, const std::string& g, const KernelSVM& svm) {
@@ -79,10 +96,10 @@ void saveKernelSVM(io::ModelArchive& a, const std::string& g, const KernelSVM& s
                             {"dim", m.dim}});
   a.putMatrix(g + "/support_vectors", m.support_vectors);
   a.putMatrix(g + "/sv_coef", m.sv_coef);
-  a.putMatrix(g + "/rho", column(m.rho));
+  a.putMatrix(g + "/rho", asColumn(m.rho));
   if (!m.probA.empty()) {
-    a.putMatrix(g + "/probA", column(m.probA));
-    a.putMatrix(g + "/probB", column(m.probB));
+    a.putMatrix(g + "/probA", asColumn(m.probA));
+    a.putMatrix(g + "/probB", asColumn(m.probB));
   }
   a.putInts(g + "/labels", m.labels);
   a.putInts(g + "/nSV", m.nSV);
@@ -92,8 +109,7 @@ KernelSVM loadKernelSVM(const io::ModelArchive& a, const std::string& g) {
   io::expectGroupType(a, g, "kernel_svm");
   KernelSVMParams p;
   KernelSVMModel m;
-  try {
-    io::JsonFields f(a.getJson(g + "/params"), "params");
+  readParams(a, g, [&](io::JsonFields& f) {
     m.kernel = static_cast<KernelType>(f.get<int>("kernel"));
     p.kernel = m.kernel;
     p.C = f.get<double>("C");
@@ -102,28 +118,19 @@ KernelSVM loadKernelSVM(const io::ModelArchive& a, const std::string& g) {
     m.coef0 = p.coef0 = f.get<double>("coef0");
     p.probability = f.get<bool>("probability");
     m.dim = f.get<int>("dim");
-    f.finish();
-  } catch (const std::invalid_argument& e) {
-    io::badGroup(a, g, e.what());
-  }
+  });
   m.labels = a.getInts(g + "/labels");
   const long k = static_cast<long>(m.labels.size());
   m.nSV = a.getInts(g + "/nSV", k);
   m.support_vectors = a.getMatrix<Eigen::MatrixXd>(g + "/support_vectors", m.dim);
   const long l = static_cast<long>(m.support_vectors.cols());
   m.sv_coef = a.getMatrix<Eigen::MatrixXd>(g + "/sv_coef", k - 1, l);
-  m.rho = vec(a.getMatrix<Eigen::MatrixXd>(g + "/rho", k * (k - 1) / 2, 1));
+  m.rho = asVector(a.getMatrix<Eigen::MatrixXd>(g + "/rho", k * (k - 1) / 2, 1));
   if (p.probability) {
-    m.probA = vec(a.getMatrix<Eigen::MatrixXd>(g + "/probA", k * (k - 1) / 2, 1));
-    m.probB = vec(a.getMatrix<Eigen::MatrixXd>(g + "/probB", k * (k - 1) / 2, 1));
+    m.probA = asVector(a.getMatrix<Eigen::MatrixXd>(g + "/probA", k * (k - 1) / 2, 1));
+    m.probB = asVector(a.getMatrix<Eigen::MatrixXd>(g + "/probB", k * (k - 1) / 2, 1));
   }
-  try {
-    KernelSVM svm(p);
-    svm.setModel(std::move(m));
-    return svm;
-  } catch (const std::invalid_argument& e) {
-    io::badGroup(a, g, e.what());
-  }
+  return withModel<KernelSVM>(a, g, p, std::move(m));
 }
 
 void saveFeatureScaler(io::ModelArchive& a, const std::string& g, const FeatureScaler& s) {
@@ -141,23 +148,17 @@ FeatureScaler loadFeatureScaler(const io::ModelArchive& a, const std::string& g)
   io::expectGroupType(a, g, "feature_scaler");
   FeatureScalerParams p;
   std::string mode;
-  try {
-    io::JsonFields f(a.getJson(g + "/params"), "params");
+  readParams(a, g, [&](io::JsonFields& f) {
     mode = f.get<std::string>("mode");
     p.lower = f.get<double>("lower");
     p.upper = f.get<double>("upper");
-    f.finish();
-  } catch (const std::invalid_argument& e) {
-    io::badGroup(a, g, e.what());
-  }
+  });
   if (mode != "minmax" && mode != "standardize") io::badGroup(a, g, "unknown scaling mode '" + mode + "'");
   p.mode = mode == "minmax" ? ScalingMode::MinMax : ScalingMode::Standardize;
   FeatureScalerModel m;
   m.scale = a.getMatrix<Eigen::MatrixXd>(g + "/scale", -1, 1).col(0);
   m.shift = a.getMatrix<Eigen::MatrixXd>(g + "/shift", m.scale.size(), 1).col(0);
-  FeatureScaler s(p);
-  s.setModel(std::move(m));
-  return s;
+  return withModel<FeatureScaler>(a, g, p, std::move(m));
 }
 
 void writeLibsvmFormat(const std::string& path, const Eigen::MatrixXf& X,

@@ -236,3 +236,21 @@ TEST(FeatureScaler, MinMaxAndStandardize) {
   EXPECT_EQ(kdes::learning::loadFeatureScaler(a, "scaler").transform(X), st.transform(X));
   EXPECT_THROW(st.transform(Eigen::MatrixXf::Zero(2, 1)), std::invalid_argument);
 }
+
+TEST(FeatureScaler, LoadingABadRangeIsAModelFileError) {
+  Eigen::MatrixXf X(2, 3);
+  X << 1, 2, 3,  //
+      0, 5, 9;
+  kdes::learning::FeatureScaler mm;
+  mm.fit(X);
+  kdes::io::ModelArchive a;
+  kdes::learning::saveFeatureScaler(a, "scaler", mm);
+  a.putJson("scaler/params", {{"mode", "minmax"}, {"lower", 1.0}, {"upper", -1.0}});
+  try {
+    kdes::learning::loadFeatureScaler(a, "scaler");
+    ADD_FAILURE() << "a min-max range with upper <= lower loaded";
+  } catch (const kdes::io::ModelFileError& e) {
+    EXPECT_EQ(e.kind(), kdes::io::ModelFileError::Kind::BadContent) << e.what();
+    EXPECT_NE(std::string(e.what()).find("upper must exceed lower"), std::string::npos) << e.what();
+  }
+}
