@@ -23,7 +23,7 @@ namespace {
 // inside (oversubscription, and a thread-count-dependent split). Its thread count is a
 // process-wide setting: it is set to 1 once, the first time the pooling layer uses BLAS.
 // One-threaded OpenBLAS calls are reentrant and deterministic.
-void serialBlas() {
+void useSingleThreadedBlas() {
   static std::once_flag once;
   std::call_once(once, [] { openblas_set_num_threads(1); });
 }
@@ -36,7 +36,7 @@ void wordKernelsInto(const Eigen::MatrixXd& words, const Eigen::VectorXd& word_s
   const auto d = static_cast<int>(words.rows());
   const auto K = static_cast<int>(words.cols());
   if (n == 0) return;
-  serialBlas();
+  useSingleThreadedBlas();
   const Eigen::MatrixXd Xd = Eigen::Map<const Eigen::MatrixXf>(X, d, n).cast<double>();
   Eigen::MatrixXd dots(K, n);
   cblas_dgemm(CblasColMajor, CblasTrans, CblasNoTrans, K, static_cast<int>(n), d, 1.0, words.data(), d, Xd.data(), d,
@@ -276,7 +276,7 @@ Eigen::VectorXf EMK::pool(const LocalDescriptors& d) const {
       const float a = weight[l * n + j];
       if (a != 0.f) F.col(cell[l * n + j]).noalias() += static_cast<double>(a) * kz.col(j).cast<double>();
     }
-  serialBlas();
+  useSingleThreadedBlas();
   cblas_dtrmm(CblasColMajor, CblasLeft, CblasUpper, CblasNoTrans, CblasNonUnit, static_cast<int>(K), numCells(), 1.0,
               G_d_.data(), static_cast<int>(K), F.data(), static_cast<int>(K));
   feature = Eigen::Map<const Eigen::VectorXd>(F.data(), F.size()).cast<float>();
