@@ -18,6 +18,7 @@ struct RGBDFrame;
 
 namespace kdes::geometry {
 
+/// \brief What backProject keeps of the depth map.
 struct BackProjectionOptions {
   /// Points outside the mask (mask == 0) become NaN. Off by default: descriptors see the
   /// whole crop, as the reference package does.
@@ -27,20 +28,28 @@ struct BackProjectionOptions {
   double max_depth_m = 10.0;
 };
 
-/// Organized cloud of crop width x height; invalid depth gives NaN x, y, z and makes
-/// is_dense false. Colour from `color` (CV_8UC3 BGR, same size) when given, else white.
-/// Throws std::invalid_argument for a depth that is not CV_16UC1 or mismatched sizes.
+/// \brief Back-projects a depth crop into an organized cloud (the maths in the header comment).
+/// \param depth       CV_16UC1, millimetres, 0 = no reading; the crop.
+/// \param top_left    the crop's top-left pixel in the full frame.
+/// \param intrinsics  of the full frame (fx, fy > 0).
+/// \param cloud       output, replaced: width x height = the crop's, metres; invalid depth
+///                    gives NaN x, y, z and makes is_dense false.
+/// \param color       CV_8UC3 BGR of the depth's size, or empty (points are then white).
+/// \param mask        CV_8UC1 of the depth's size, or empty; used with options.apply_mask.
+/// \throws std::invalid_argument for a depth that is not CV_16UC1, a colour or mask of the
+///         wrong type or size, or a focal length that is not positive.
 void backProject(const cv::Mat& depth, const cv::Point& top_left, const Intrinsics& intrinsics,
                  pcl::PointCloud<pcl::PointXYZRGB>& cloud, const cv::Mat& color = cv::Mat(),
                  const cv::Mat& mask = cv::Mat(),
                  const BackProjectionOptions& options = BackProjectionOptions());
 
-/// Back-projects a loaded frame (its depth, colour, mask and top-left).
+/// \brief Back-projects a loaded frame (its depth, colour, mask and top-left).
+/// \throws as the cv::Mat overload.
 void backProject(const io::RGBDFrame& frame, const Intrinsics& intrinsics,
                  pcl::PointCloud<pcl::PointXYZRGB>& cloud,
                  const BackProjectionOptions& options = BackProjectionOptions());
 
-/// Axis-aligned extent (max - min per axis, metres) of the finite points; zeros if none.
+/// \brief Axis-aligned extent (max - min per axis, metres) of the finite points; zeros if none.
 Eigen::Vector3f cloudExtent(const pcl::PointCloud<pcl::PointXYZRGB>& cloud);
 
 }  // namespace kdes::geometry

@@ -12,8 +12,15 @@
 
 namespace kdes::geometry {
 
-/// Throws std::invalid_argument when no point has a finite position in front of the
-/// camera (Z > 0). Points behind the camera or non-finite are ignored.
+/// \brief Projects a segmented cloud into an RGB-D crop (the inverse of backProject).
+/// \param cloud       points in the camera frame (X right, Y down, Z forward, metres);
+///                    points behind the camera or non-finite are ignored.
+/// \param intrinsics  of the full frame the crop is placed in.
+/// \return the frame: depth CV_16UC1 millimetres (0 = no point), colour CV_8UC3 BGR, mask
+///         CV_8UC1 (non-zero where a point landed), top_left in the full frame.
+/// \throws std::invalid_argument when no point has a finite position in front of the
+///         camera (Z > 0), or when the crop would exceed 16 Mi pixels (a cloud not in the
+///         camera frame).
 io::RGBDFrame frameFromCloud(const pcl::PointCloud<pcl::PointXYZRGB>& cloud, const Intrinsics& intrinsics = Intrinsics());
 
 }  // namespace kdes::geometry

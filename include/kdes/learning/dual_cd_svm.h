@@ -43,20 +43,23 @@
 
 namespace kdes::learning {
 
-/// glibc's rand() after srand(seed) (the TYPE_3 additive feedback generator, degree 31,
+/// \brief glibc's rand() after srand(seed) (the TYPE_3 additive feedback generator, degree 31,
 /// separation 3, seeded by the Park-Miller recurrence and 310 discarded outputs).
 class GlibcRand {
  public:
   explicit GlibcRand(unsigned seed);
-  int operator()();  ///< the next value in [0, 2^31)
+  /// \brief The next value, in [0, 2^31).
+  int operator()();
 
  private:
   std::int32_t state_[31];
   int f_ = 3, r_ = 0;
 };
 
+/// \brief How the random visiting orders are drawn (see the header comment).
 enum class DualCDOrder { Liblinear, PerClass };
 
+/// \brief Configuration of trainDualCD (liblinear's options of -s 1 / -s 3).
 struct DualCDParams {
   double C = 10;           ///< liblinear -c
   double eps = 0.1;        ///< liblinear -e (its default for -s 1 and -s 3)
@@ -68,7 +71,7 @@ struct DualCDParams {
   int threads = 0;         ///< PerClass: classes solved at once (0 = OpenMP's default)
 };
 
-/// One entry per binary problem.
+/// \brief How one binary problem went (one entry per column of W).
 struct DualCDStats {
   int iterations = 0;
   double objective = 0;  ///< the dual objective, as liblinear prints it ("Objective value")
@@ -76,11 +79,19 @@ struct DualCDStats {
   bool converged = true;
 };
 
-/// Trains on the samples X.col(columns[i]) with class y[i] in [0, K), K >= 2. Returns W,
-/// (dim + 1 if bias) x nr_w with nr_w = 1 for K == 2 (class 0 positive) and K otherwise
-/// (column c: class c against the rest); the decision value of column c is
-/// W.col(c) . [x; bias]. stats (optional) gets one entry per column of W.
-/// Throws std::invalid_argument for bad sizes, a column index out of range, C <= 0, eps <= 0.
+/// \brief Trains one-vs-rest L2-regularised linear SVMs by dual coordinate descent.
+/// \param X        dim x M float features, read in place (no copy); must stay alive and
+///                 unchanged during the call.
+/// \param columns  the samples: X.col(columns[i]) is sample i.
+/// \param y        class of sample i, in [0, K).
+/// \param K        number of classes, >= 2.
+/// \param params   C, eps, loss, bias, iteration limit, seed, order, threads.
+/// \param stats    optional; receives one entry per column of W.
+/// \return W, (dim + 1 if bias) x nr_w with nr_w = 1 for K == 2 (class 0 positive) and K
+///         otherwise (column c: class c against the rest); the decision value of column c
+///         is W.col(c) . [x; bias].
+/// \throws std::invalid_argument for bad sizes, a column index or class out of range,
+///         C <= 0, eps <= 0, max_iter < 1 or K < 2.
 Eigen::MatrixXd trainDualCD(const Eigen::MatrixXf& X, const std::vector<Eigen::Index>& columns,
                             const std::vector<int>& y, int K, const DualCDParams& params,
                             std::vector<DualCDStats>* stats = nullptr);

@@ -26,6 +26,7 @@
 
 namespace kdes::learning {
 
+/// \brief libsvm's kernels, numbered as its -t option.
 enum class KernelType : int {
   Linear = 0,
   Polynomial = 1,
@@ -33,7 +34,7 @@ enum class KernelType : int {
   Sigmoid = 3
 };  ///< libsvm -t numbers
 
-/// Configuration.
+/// \brief Configuration of a KernelSVM (libsvm's C-SVC options).
 struct KernelSVMParams {
   KernelType kernel = KernelType::RBF;
   double C = 1;              ///< libsvm -c
@@ -48,7 +49,8 @@ struct KernelSVMParams {
   bool verbose = false;
 };
 
-/// What is learned (saved in model files): libsvm's svm_model by value.
+/// \brief What a KernelSVM learns (saved in model files by learning::saveKernelSVM):
+/// libsvm's svm_model by value.
 struct KernelSVMModel {
   KernelType kernel = KernelType::RBF;
   double gamma = 0;  ///< the gamma actually used (1/dim resolved)
@@ -63,25 +65,54 @@ struct KernelSVMModel {
   std::vector<int> nSV;              ///< support vectors per class (sum = l)
 };
 
+/// \brief C-SVC kernel SVM over libsvm on the columns of a dense float matrix (see the
+/// header comment).
+///
+/// Thread-safety: const members may be called from several threads at once (prediction
+/// runs in parallel over the columns with OpenMP); fit() and setModel() modify the object.
+/// Copies share the immutable libsvm view of the model. fit() holds a process-wide lock
+/// while libsvm trains (its print hook and rand() are global).
 class KernelSVM {
  public:
+  /// \throws std::invalid_argument for C <= 0, gamma < 0 or an unknown kernel type.
   explicit KernelSVM(KernelSVMParams params = {});
   const KernelSVMParams& params() const { return params_; }
 
-  /// X: dim x N, labels: N class labels (at least two distinct).
+  /// \brief Trains on every column of X (replacing any model).
+  /// \param X       dim x N features, one sample per column (converted to libsvm's sparse
+  ///                nodes, about 16 bytes per non-zero, while training).
+  /// \param labels  N class labels, at least two distinct values.
+  /// \return the training report, also kept in report().
+  /// \throws std::invalid_argument for mismatched sizes, no samples, NaN/Inf, a single
+  ///         class, or parameters libsvm rejects (its message quoted);
+  ///         std::runtime_error when svm_train() fails.
   const TrainingReport& fit(const Eigen::MatrixXf& X, const std::vector<int>& labels);
+  /// \brief Whether a model is installed (by fit() or setModel()).
   bool isFitted() const { return view_ != nullptr; }
+  /// \brief The learned model. \throws std::logic_error when not fitted.
   const KernelSVMModel& model() const;
-  void setModel(KernelSVMModel model);  ///< throws std::invalid_argument when inconsistent
+  /// \brief Installs a learned model (e.g. loaded from a file); its kernel, gamma, degree
+  /// and coef0 replace those of params() for prediction.
+  /// \throws std::invalid_argument when its sizes are inconsistent.
+  void setModel(KernelSVMModel model);
+  /// \brief The report of the last fit() (empty after setModel() alone).
   const TrainingReport& report() const { return report_; }
 
-  /// Distinct class labels, ascending.
+  /// \brief Distinct class labels, ascending. \throws std::logic_error when not fitted.
   std::vector<int> classes() const;
-  /// libsvm's pairwise decision values, (nr_class (nr_class - 1) / 2) x N, pairs in
-  /// libsvm's order over model().labels: (0,1), (0,2), ..., (1,2), ...
+  /// \brief libsvm's pairwise decision values.
+  /// \param X  dim x N features (dim as trained).
+  /// \return (nr_class (nr_class - 1) / 2) x N, pairs in libsvm's order over
+  ///         model().labels: (0,1), (0,2), ..., (1,2), ...
+  /// \throws std::logic_error when not fitted; std::invalid_argument on a dimension mismatch.
   Eigen::MatrixXd decisionValues(const Eigen::MatrixXf& X) const;
+  /// \brief Predicted label of every column of X (libsvm's one-vs-one vote).
+  /// \throws as decisionValues().
   std::vector<int> predict(const Eigen::MatrixXf& X) const;
-  /// Class probabilities, rows in classes() order; requires probability = true at fit.
+  /// \brief Platt class probabilities of every column of X.
+  /// \return classes().size() x N, rows in classes() order, each column summing to 1.
+  /// \throws std::logic_error when the model has no probability estimates (fit with
+  ///         probability = true); otherwise as decisionValues().
   Eigen::MatrixXd predictProbability(const Eigen::MatrixXf& X) const;
 
   struct LibsvmView;  // libsvm's svm_model pointing into model_ (implementation detail)
@@ -93,10 +124,16 @@ class KernelSVM {
   std::shared_ptr<const LibsvmView> view_;
 };
 
-/// Fold of every sample (0..folds-1): per class, a seeded shuffle dealt round-robin, so
-/// every fold has about the same share of each class.
+/// \brief Fold of every sample (0..folds-1): per class, a seeded shuffle dealt round-robin,
+/// so every fold has about the same share of each class.
+/// \param labels  one class label per sample.
+/// \param folds   at least 2 and at most labels.size().
+/// \param seed    class c is shuffled with core::deriveSeed(seed, c).
+/// \return labels.size() fold numbers.
+/// \throws std::invalid_argument when folds is out of range.
 std::vector<int> stratifiedFolds(const std::vector<int>& labels, int folds, std::uint64_t seed);
 
+/// \brief The cross-validated accuracies of a (C, gamma) grid and its best pair.
 struct GridSearchResult {
   std::vector<double> Cs, gammas;
   Eigen::MatrixXd accuracy;  ///< Cs.size() x gammas.size(), cross-validated accuracy in [0, 1]
@@ -104,9 +141,21 @@ struct GridSearchResult {
   int non_converged_fits = 0;  ///< fold fits that hit libsvm's iteration limit
 };
 
-/// k-fold cross-validation of `base` over every (C, gamma) (base's C and gamma ignored);
-/// folds from stratifiedFolds(labels, folds, seed); fits run in parallel (0 = all
-/// threads) and the result does not depend on the thread count.
+/// \brief k-fold cross-validation of `base` over every (C, gamma) (base's C, gamma and
+/// probability ignored).
+/// \param X            dim x N features, one sample per column.
+/// \param labels       N class labels, at least two distinct.
+/// \param base         every other parameter of the fits.
+/// \param Cs           the grid's C values, each > 0.
+/// \param gammas       the grid's gamma values, each > 0.
+/// \param folds        number of folds: stratifiedFolds(labels, folds, seed).
+/// \param seed         the folds' seed.
+/// \param num_threads  fold fits run in parallel (0 = all threads); the result does not
+///                     depend on the thread count.
+/// \return every pair's accuracy and the first best pair in C-major order.
+/// \throws std::invalid_argument for bad input as KernelSVM::fit, an empty grid or a value
+///         <= 0, folds out of range (stratifiedFolds), and any fold fit's failure (its
+///         message quoted).
 GridSearchResult crossValidateGrid(const Eigen::MatrixXf& X, const std::vector<int>& labels,
                                    const KernelSVMParams& base, const std::vector<double>& Cs,
                                    const std::vector<double>& gammas, int folds = 5,

@@ -41,7 +41,7 @@
 
 namespace kdes::learning {
 
-/// liblinear's classification solvers, numbered as its -s option.
+/// \brief liblinear's classification solvers, numbered as its -s option.
 enum class LinearSolver : int {
   L2R_LR = 0,               ///< L2-regularised logistic regression (primal)
   L2R_L2LOSS_SVC_DUAL = 1,  ///< L2-regularised L2-loss SVM, dual (default, package)
@@ -53,25 +53,29 @@ enum class LinearSolver : int {
   L2R_LR_DUAL = 7,          ///< L2-regularised logistic regression, dual
 };
 
-/// Who solves the problem (see above).
+/// \brief Who solves the problem (see the header comment); recorded in model files.
 enum class LinearImplementation : int {
   Liblinear = 0,  ///< liblinear itself ("liblinear")
   InPlace = 1,    ///< kdes's dual coordinate descent on the float matrix, liblinear's orders ("in-place")
   InPlaceParallel = 2,  ///< the same, per-class orders, classes in parallel ("in-place-parallel")
 };
-/// "liblinear" / "in-place" / "in-place-parallel".
+/// \brief The name of an implementation as model files and the CLI spell it.
+/// \return "liblinear", "in-place" or "in-place-parallel".
+/// \throws std::invalid_argument for a value outside the enum.
 std::string linearImplementationName(LinearImplementation impl);
-/// The inverse; throws std::invalid_argument naming the known ones.
+/// \brief The inverse of linearImplementationName().
+/// \throws std::invalid_argument for any other name, listing the known ones.
 LinearImplementation parseLinearImplementation(const std::string& name);
 
-/// What the libraries said while training.
+/// \brief What the solver said while training (liblinear's or libsvm's captured output, or
+/// the in-place solver's lines in liblinear's wording).
 struct TrainingReport {
   bool converged = true;              ///< false when a solver hit its iteration limit
   std::vector<std::string> warnings;  ///< the warning lines printed by the library
   std::string log;                    ///< everything it printed
 };
 
-/// Configuration.
+/// \brief Configuration of a LinearSVM (what the user chooses; the defaults are the package's).
 struct LinearSVMParams {
   LinearSolver solver = LinearSolver::L2R_L2LOSS_SVC_DUAL;  ///< package: -s 1
   double C = 10;                                            ///< package: -c 10
@@ -84,7 +88,7 @@ struct LinearSVMParams {
   int threads = 0;  ///< InPlaceParallel: classes solved at once (0 = OpenMP's default); results do not depend on it
 };
 
-/// What is learned (saved in model files).
+/// \brief What a LinearSVM learns (saved in model files by learning::saveLinearSVM).
 struct LinearSVMModel {
   /// (dim + 1 if bias) x nr_w weights, liblinear's w laid out as W(feature, class column).
   Eigen::MatrixXd W;
@@ -95,33 +99,60 @@ struct LinearSVMModel {
   int dim = 0;  ///< number of input features
 };
 
+/// \brief Multi-class linear SVM on the columns of a dense float matrix (see the header comment).
+///
+/// Thread-safety: const members (predict, decisionValues, classes, model) may be called from
+/// several threads at once; fit() and setModel() modify the object. Fits on different
+/// objects may run on several threads; the liblinear implementation serialises them on a
+/// process-wide lock (its print hook and rand() are global), the in-place ones do not.
 class LinearSVM {
  public:
+  /// \throws std::invalid_argument for an unknown solver or implementation, C <= 0,
+  /// eps < 0, or an in-place implementation with a solver other than -s 1 or -s 3.
   explicit LinearSVM(LinearSVMParams params = {});
   const LinearSVMParams& params() const { return params_; }
 
-  /// X: dim x N, labels: N class labels (at least two distinct). Throws
-  /// std::invalid_argument for mismatched sizes, NaN/Inf, a single class, or parameters
-  /// liblinear rejects (its message quoted).
+  /// \brief Trains on every column of X (replacing any model).
+  /// \param X       dim x N features, one sample per column; not copied by the in-place
+  ///                implementations, converted to sparse nodes (about 16 bytes per non-zero)
+  ///                by the liblinear one.
+  /// \param labels  N class labels, at least two distinct values (any integers).
+  /// \return the training report, also kept in report() (valid until the next fit()).
+  /// \throws std::invalid_argument for mismatched sizes, no samples, NaN/Inf, a single
+  ///         class, or parameters liblinear rejects (its message quoted);
+  ///         std::runtime_error when liblinear's train() fails.
   const TrainingReport& fit(const Eigen::MatrixXf& X, const std::vector<int>& labels);
-  /// The same on the samples X.col(columns[i]) only (labels[i] is column columns[i]'s);
-  /// the InPlace implementation reads them where they are.
+  /// \brief The same on the samples X.col(columns[i]) only (labels[i] is column columns[i]'s);
+  /// the in-place implementations read them where they are.
+  /// \throws as fit(X, labels), and std::invalid_argument for a column index outside X.
   const TrainingReport& fit(const Eigen::MatrixXf& X, const std::vector<Eigen::Index>& columns,
                             const std::vector<int>& labels);
 
+  /// \brief Whether a model is installed (by fit() or setModel()).
   bool isFitted() const { return !model_.labels.empty(); }
+  /// \brief The learned model. \throws std::logic_error when not fitted.
   const LinearSVMModel& model() const;
-  /// Installs a learned model; throws std::invalid_argument on inconsistent shapes.
+  /// \brief Installs a learned model (e.g. loaded from a file).
+  /// \throws std::invalid_argument when W's shape does not fit the labels, dim and bias.
   void setModel(LinearSVMModel model);
+  /// \brief The report of the last fit() (empty after setModel() alone).
   const TrainingReport& report() const { return report_; }
 
-  /// Distinct class labels, ascending: the row order of decisionValues().
+  /// \brief Distinct class labels, ascending: the row order of decisionValues().
+  /// \throws std::logic_error when not fitted.
   std::vector<int> classes() const;
-  /// Decision value of every class (rows in classes() order) for every column of X.
+  /// \brief Decision value of every class for every column of X.
+  /// \param X  dim x N features (dim as trained).
+  /// \return classes().size() x N, rows in classes() order; with two classes row 0 is
+  ///         w . x and row 1 its negation (liblinear's single w).
+  /// \throws std::logic_error when not fitted; std::invalid_argument on a dimension mismatch.
   Eigen::MatrixXd decisionValues(const Eigen::MatrixXf& X) const;
-  /// The same for the columns X.col(columns[i]) only (read where they are).
+  /// \brief The same for the columns X.col(columns[i]) only (read where they are).
+  /// \throws as decisionValues(X), and std::invalid_argument for a column outside X.
   Eigen::MatrixXd decisionValues(const Eigen::MatrixXf& X, const std::vector<Eigen::Index>& columns) const;
-  /// liblinear's prediction rule.
+  /// \brief Predicted label of every column of X, by liblinear's rule (two classes: decision
+  /// value > 0 gives labels[0]; otherwise the first class of largest decision value).
+  /// \throws as decisionValues().
   std::vector<int> predict(const Eigen::MatrixXf& X) const;
 
  private:
@@ -133,7 +164,7 @@ class LinearSVM {
   TrainingReport report_;
 };
 
-/// liblinear-train's default stopping tolerance for a solver.
+/// \brief liblinear-train's default stopping tolerance for a solver (0.01 or 0.1).
 double defaultLinearEps(LinearSolver solver);
 
 }  // namespace kdes::learning

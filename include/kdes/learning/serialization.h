@@ -21,17 +21,28 @@
 
 namespace kdes::learning {
 
+/// \brief Writes a fitted LinearSVM's parameters and model into `group` (layout above).
+/// \throws std::logic_error when `svm` is not fitted; std::invalid_argument when the
+///         entry names are taken or invalid (io::ModelArchive).
 void saveLinearSVM(io::ModelArchive& archive, const std::string& group, const LinearSVM& svm);
+/// \brief Reads the LinearSVM saved in `group`; its decisions are bit-identical to the saved one's.
+/// \throws io::ModelFileError naming the file and the group when an entry is missing, of
+///         the wrong type or shape, or the parameters and model do not fit together (files
+///         written before the "implementation" key load as liblinear-trained).
 LinearSVM loadLinearSVM(const io::ModelArchive& archive, const std::string& group);
 
+/// \brief Writes a fitted KernelSVM into `group` (layout above). \throws as saveLinearSVM.
 void saveKernelSVM(io::ModelArchive& archive, const std::string& group, const KernelSVM& svm);
+/// \brief Reads the KernelSVM saved in `group`, bit-exact. \throws as loadLinearSVM.
 KernelSVM loadKernelSVM(const io::ModelArchive& archive, const std::string& group);
 
+/// \brief Writes a fitted FeatureScaler into `group` (layout above). \throws as saveLinearSVM.
 void saveFeatureScaler(io::ModelArchive& archive, const std::string& group,
                        const FeatureScaler& scaler);
+/// \brief Reads the FeatureScaler saved in `group`. \throws as loadLinearSVM.
 FeatureScaler loadFeatureScaler(const io::ModelArchive& archive, const std::string& group);
 
-/// Writes X (dim x N, samples as columns) and labels in libsvm's text format
+/// \brief Writes X (dim x N, samples as columns) and labels in libsvm's text format
 /// ("label index:value ...", 1-based indices, zeros omitted, values with 17 significant
 /// digits so the tools parse exactly the doubles the in-memory path trains on: 9 digits
 /// would round-trip the float, but not its double value), for liblinear-train /

@@ -50,6 +50,7 @@
 
 namespace kdes::pipeline {
 
+/// \brief Configuration of an ObjectClassifier (the defaults are the package's).
 struct ClassifierParams {
   double power = 0.3;                        ///< package power transform
   std::string block_normalization = "l2";    ///< "l2" or "none" (several descriptors)
@@ -74,57 +75,81 @@ struct ClassifierParams {
   std::vector<double> fusion_weight_grid{0, 0.5, 1, 2};  ///< candidate late-fusion weights
 };
 
-/// Feature matrices by descriptor name, dim x N (one column per frame).
+/// \brief Feature matrices by descriptor name, dim x N (one column per frame, the same frames
+/// in the same order in every block).
 using FeatureSet = std::map<std::string, Eigen::MatrixXf>;
 
+/// \brief The classifier on object-level features (see the header comment). Const members
+/// may be called from several threads at once; fit*() modify the object.
 class ObjectClassifier {
  public:
+  /// \throws std::invalid_argument for a block normalisation other than "l2"/"none", an
+  ///         unknown combination, an invalid block weight or weight grid.
   explicit ObjectClassifier(ClassifierParams params = {});
 
-  /// `descriptors`: names of the blocks to use (all must be in `X`); labels: class names;
-  /// groups (optional, one per frame, e.g. the video number): the folds of the automatic
-  /// block-weight choice.
+  /// \brief Trains on every frame of X (replacing any model).
+  /// \param X            features by descriptor name (FeatureExtractor's output stacked).
+  /// \param descriptors  names of the blocks to use (all must be in `X`).
+  /// \param labels       class name of every frame; at least two classes.
+  /// \param groups       optional, one per frame (e.g. the video number): the folds of the
+  ///                     automatic block-weight choice and of late fusion.
+  /// \throws std::invalid_argument for missing blocks, blocks of different frame counts,
+  ///         mismatched label or group counts, fewer than two classes, or what the SVMs
+  ///         reject (learning::LinearSVM::fit, learning::KernelSVM::fit).
   void fit(const FeatureSet& X, const std::vector<std::string>& descriptors, const std::vector<std::string>& labels,
            const std::vector<int>& groups = {});
-  /// The same on the frames X.col(columns[i]) only (labels[i], groups[i] are frame
+  /// \brief The same on the frames X.col(columns[i]) only (labels[i], groups[i] are frame
   /// columns[i]'s): the design matrix is gathered from X directly, so no copy of the
   /// training frames' features is made first (memory: X + the design matrix).
   void fitColumns(const FeatureSet& X, const std::vector<int>& columns, const std::vector<std::string>& descriptors,
                   const std::vector<std::string>& labels, const std::vector<int>& groups = {});
+  /// \brief Whether fit*() or load() has installed a model.
   bool isFitted() const { return !classes_.empty(); }
 
   // ---- one design matrix for every frame (no copy of the features) ----
-  /// True when the design matrix of `descriptors` does not depend on the training frames:
+  /// \brief True when the design matrix of `descriptors` does not depend on the training frames:
   /// no covariance block (standardised with training statistics) and no automatic block
   /// weights. It can then be built once for all frames (takeDesign) and every split trained
   /// and scored on its columns (fitDesign, scoresDesign, predictDesign), with the same
   /// results as fit()/predict() on copies of those frames.
   bool fixedDesign(const std::vector<std::string>& descriptors) const;
-  /// The design matrix of every frame of X over `descriptors` (fixedDesign must hold).
+  /// \brief The design matrix of every frame of X over `descriptors`.
+  /// \throws std::logic_error unless fixedDesign(descriptors); std::invalid_argument for a
+  ///         missing block or blocks of different frame counts.
   /// Each block of X is released (emptied) as soon as it is in the matrix, so the peak
   /// memory is X plus one block, not twice X.
   Eigen::MatrixXf takeDesign(FeatureSet& X, const std::vector<std::string>& descriptors);
-  /// Trains on the columns `columns` of a takeDesign() matrix of the same descriptors.
+  /// \brief Trains on the columns `columns` of a takeDesign() matrix of the same descriptors.
   void fitDesign(const Eigen::MatrixXf& D, const std::vector<int>& columns, const std::vector<std::string>& descriptors,
                  const std::vector<std::string>& labels);
+  /// \brief scores() of the frames D.col(columns[i]) of a takeDesign() matrix.
   Eigen::MatrixXd scoresDesign(const Eigen::MatrixXf& D, const std::vector<int>& columns) const;
+  /// \brief predict() of the frames D.col(columns[i]) of a takeDesign() matrix.
   std::vector<std::string> predictDesign(const Eigen::MatrixXf& D, const std::vector<int>& columns) const;
 
+  /// \brief The class names, in the row order of scores().
   const std::vector<std::string>& classes() const { return classes_; }
+  /// \brief The blocks used, in design-matrix order.
   const std::vector<std::string>& descriptors() const { return descriptors_; }
-  /// classes() x N scores; larger is more likely.
+  /// \brief classes() x N scores of the frames of X (every block of descriptors() needed);
+  /// larger is more likely. \throws std::logic_error when not trained;
+  ///         std::invalid_argument for a missing block or a dimension mismatch.
   Eigen::MatrixXd scores(const FeatureSet& X) const;
+  /// \brief The class of the largest score of every frame of X. \throws as scores().
   std::vector<std::string> predict(const FeatureSet& X) const;
-  /// Training diagnostics: convergence warnings, chosen C/gamma, chosen block weights.
+  /// \brief Training diagnostics: convergence warnings, chosen C/gamma, chosen block weights.
   const std::vector<std::string>& notes() const { return notes_; }
-  /// The weight of every block used (1 for a single descriptor): given or chosen by fit().
+  /// \brief The weight of every block used (1 for a single descriptor): given or chosen by fit().
   const std::map<std::string, double>& blockWeights() const { return weights_; }
-  /// The matrix the SVM sees (one column per frame): per block the power transform (EMK)
+  /// \brief The matrix the SVM sees (one column per frame): per block the power transform (EMK)
   /// or standardisation (covariance), the block normalisation and the block weight,
   /// blocks stacked in descriptors() order. Needs a fitted classifier.
   Eigen::MatrixXf designMatrix(const FeatureSet& X) const { return design(X); }
 
+  /// \brief Writes the trained classifier (parameters, scalers, SVMs, weights) into `group`.
   void save(io::ModelArchive& archive, const std::string& group) const;
+  /// \brief Reads a classifier written by save().
+  /// \throws io::ModelFileError naming the file when an entry is missing or inconsistent.
   static ObjectClassifier load(const io::ModelArchive& archive, const std::string& group);
 
  private:
@@ -158,14 +183,15 @@ class ObjectClassifier {
   std::map<std::string, double> scales_;   ///< late fusion: s_d
 };
 
-/// Parses "spin=2,depth-lbp=0.5" into a weight map; each name must be one of `allowed`
+/// \brief Parses "spin=2,depth-lbp=0.5" into a weight map; each name must be one of `allowed`
 /// (when not empty) and each value a finite number > 0. Throws std::invalid_argument
 /// naming the bad item.
 std::map<std::string, double> parseBlockWeights(const std::string& text, const std::vector<std::string>& allowed = {});
-/// "0.5,1,2" -> the candidate weights of automatic block weights; throws
+/// \brief "0.5,1,2" -> the candidate weights of automatic block weights; throws
 /// std::invalid_argument naming an item that is not a finite number > 0, or an empty list.
 std::vector<double> parseBlockWeightGrid(const std::string& text);
-/// "depth-gradient=1,spin=2" (the inverse of parseBlockWeights, shortest round-trip numbers).
+/// \brief "depth-gradient=1,spin=2" (the inverse of parseBlockWeights, shortest round-trip
+/// numbers).
 std::string formatBlockWeights(const std::map<std::string, double>& weights);
 
 }  // namespace kdes::pipeline

@@ -22,7 +22,7 @@
 
 namespace kdes::pipeline {
 
-/// Normals for the spin descriptor.
+/// \brief Normals for the spin descriptor.
 struct NormalParams {
   std::string method = "depth";  ///< "depth": DepthNormalEstimation (package); "pcl": pcl::NormalEstimationOMP
   int half_window = 5;           ///< depth: 11 x 11 pixel window (package)
@@ -33,8 +33,8 @@ struct NormalParams {
   double depth_quantum = 0.001;
 };
 
-/// Point-cloud descriptors share the package's dense grid: a reference pixel every
-/// `grid_step` px with a `window` px window.
+/// \brief SizeKDES parameters (lengths in metres). Point-cloud descriptors share the
+/// package's dense grid: a reference pixel every `grid_step` px with a `window` px window.
 struct SizeParams {
   bool paper_definition = false;  ///< false: package (each keypoint a reference point)
   int max_points = 1600;          ///< package: 40^2 sampled points of the cloud
@@ -45,6 +45,7 @@ struct SizeParams {
   int grid_step = 8, window = 40;
 };
 
+/// \brief KPCAShape parameters (lengths in metres).
 struct KPCAParams {
   double radius = 0.04;  ///< paper: 4 cm
   int max_points = 200;  ///< paper
@@ -53,6 +54,7 @@ struct KPCAParams {
   int grid_step = 8, window = 40;
 };
 
+/// \brief SpinKDES parameters (lengths in metres).
 struct SpinParams {
   double radius = 0.05;  ///< package (paper 4 cm)
   int min_points = 11;   ///< package keeps regions with more than 10 points
@@ -62,12 +64,13 @@ struct SpinParams {
   NormalParams normals;
 };
 
+/// \brief Covariance descriptor parameters.
 struct CovarianceParams {
   std::string features = "PCIMIDNKk";  ///< letter codes (docs/covariance.md)
   CovarianceDescriptorOptions options;
 };
 
-/// Codebook learning (k-means on sampled local descriptors).
+/// \brief Codebook learning (k-means on sampled local descriptors).
 struct CodebookParams {
   int words = 1000;             ///< package: 1000
   int iterations = 50;          ///< package: 50 Lloyd iterations
@@ -80,6 +83,7 @@ struct CodebookParams {
   std::uint64_t seed = 1;
 };
 
+/// \brief Every parameter of a recogniser; its JSON form is toJson() / configFromJson().
 struct PipelineConfig {
   image::GradientKDESParams depth_gradient, rgb_gradient;
   image::LBPKDESParams depth_lbp, rgb_lbp;
@@ -97,13 +101,15 @@ struct PipelineConfig {
   PipelineConfig();  ///< package defaults everywhere
 };
 
+/// \brief The full configuration as JSON (every key, the form stores and model files record).
 nlohmann::json toJson(const PipelineConfig& c);
-/// Starts from the defaults and applies `j`; throws std::invalid_argument naming the
-/// offending key for unknown keys or values of the wrong type.
+/// \brief Starts from the defaults and applies `j` (only the keys it holds).
+/// \throws std::invalid_argument naming the offending key for unknown keys or values of
+///         the wrong type.
 PipelineConfig configFromJson(const nlohmann::json& j);
-/// Whether `path` names a YAML file (extension .yaml or .yml, any case).
+/// \brief Whether `path` names a YAML file (extension .yaml or .yml, any case).
 bool isYamlPath(const std::string& path);
-/// Reads a config file: YAML when isYamlPath(path) (io::parseYaml: the same keys and
+/// \brief Reads a config file: YAML when isYamlPath(path) (io::parseYaml: the same keys and
 /// values, resolved like YAML 1.2's core schema; an empty file is the defaults), JSON
 /// otherwise. Throws std::runtime_error naming the file.
 PipelineConfig loadConfigFile(const std::string& path);

@@ -18,26 +18,31 @@
 
 namespace kdes::pipeline {
 
+/// \brief The descriptors by role (names: descriptorName()).
 enum class DescriptorType { DepthGradient, DepthLBP, Size, KPCA, Spin, RGBGradient, RGBLBP, Color, Covariance };
 
-/// Every descriptor, in the canonical order above.
+/// \brief Every descriptor, in the canonical order above.
 const std::vector<DescriptorType>& allDescriptorTypes();
+/// \brief The name users type ("depth-gradient", ...).
 std::string descriptorName(DescriptorType t);
-/// Throws std::invalid_argument naming the unknown name and listing the valid ones.
+/// \brief The inverse of descriptorName() (single names, no groups).
+/// \throws std::invalid_argument naming the unknown name and listing the valid ones.
 DescriptorType parseDescriptorName(const std::string& name);
-/// Comma-separated names and groups -> unique types in canonical order. Throws
-/// std::invalid_argument for an unknown name or an empty list.
+/// \brief Comma-separated names and groups ("depth,covariance") -> unique types in
+/// canonical order.
+/// \throws std::invalid_argument for an unknown name or an empty list.
 std::vector<DescriptorType> parseDescriptorList(const std::string& list);
+/// \brief The names of `types`, comma-separated, in the given order.
 std::string joinDescriptorNames(const std::vector<DescriptorType>& types);
-/// Descriptor names (no groups) -> the same names, unique, in canonical order. Throws
-/// std::invalid_argument for an unknown name or an empty list.
+/// \brief Descriptor names (no groups) -> the same names, unique, in canonical order.
+/// \throws std::invalid_argument for an unknown name or an empty list.
 std::vector<std::string> canonicalDescriptorNames(const std::vector<std::string>& names);
 
-/// EMK-pooled local descriptors (all but covariance).
+/// \brief EMK-pooled local descriptors (all but covariance).
 bool isPooled(DescriptorType t);
-/// Needs the colour image (rgb-*, color; covariance only for its C/I features).
+/// \brief Needs the colour image (rgb-*, color; covariance only for its C/I features).
 bool needsColor(DescriptorType t);
-/// Works on the back-projected point cloud (size, kpca, spin).
+/// \brief Works on the back-projected point cloud (size, kpca, spin).
 bool needsCloud(DescriptorType t);
 
 }  // namespace kdes::pipeline

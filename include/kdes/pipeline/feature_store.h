@@ -23,6 +23,8 @@
 
 namespace kdes::pipeline {
 
+/// \brief Object-level features of many frames in memory, with the frames' ids and failures
+/// (the file layout in the header comment). Not synchronised: one writer at a time.
 struct FeatureStore {
   std::vector<io::FrameId> frames;
   /// descriptor name -> dim x n (one column per frame, same order as `frames`).
@@ -31,60 +33,62 @@ struct FeatureStore {
   std::vector<std::string> failure_reasons;  ///< why, same order ("<file>: <problem>")
   nlohmann::json config = nlohmann::json::object();
 
+  /// \brief Number of frames (columns of every matrix).
   std::size_t size() const { return frames.size(); }
-  /// Appends one frame; `feats` must hold every descriptor already in the store (or,
+  /// \brief Appends one frame; `feats` must hold every descriptor already in the store (or,
   /// for the first frame, defines the descriptors). Throws std::invalid_argument on a
   /// missing descriptor or dimension mismatch.
   void add(const io::FrameId& id, const std::map<std::string, Eigen::VectorXf>& feats);
+  /// \brief Records a frame that could not be described, and why.
   void addFailure(const std::string& frame_name, const std::string& reason);
 
-  /// Sorted into natural frame order, duplicates (same frame id) removed keeping the first.
+  /// \brief Sorted into natural frame order, duplicates (same frame id) removed keeping the first.
   void sortFrames();
-  /// The frames sortFrames() keeps, as positions in `frames`, in their sorted order
+  /// \brief The frames sortFrames() keeps, as positions in `frames`, in their sorted order
   /// (stable natural order; of several frames with the same id, the first).
   std::vector<int> sortedOrder() const;
-  /// Frames of `other` appended (descriptors must match); failures merged.
+  /// \brief Frames of `other` appended (descriptors must match); failures merged.
   void append(const FeatureStore& other);
 
-  /// Atomic save; throws io::ModelFileError naming the file.
+  /// \brief Atomic save; throws io::ModelFileError naming the file.
   void save(const std::string& path) const;
-  /// Every entry of the file but the features/<descriptor> matrices (store/kind, frames/*,
+  /// \brief Every entry of the file but the features/<descriptor> matrices (store/kind, frames/*,
   /// failures/*, config), for writers that stream the features (io::ModelArchiveWriter).
   void putMetadata(io::ModelArchive& archive) const;
-  /// The same file as save(), but each descriptor's matrix is released as soon as it is
+  /// \brief The same file as save(), but each descriptor's matrix is released as soon as it is
   /// in the archive being written (the features are empty afterwards): a large merged
   /// store needs about twice its size in memory (archive + HDF5 image), not three times.
   void saveAndRelease(const std::string& path);
-  /// Validates the archive and the store's consistency; throws io::ModelFileError. Reads
+  /// \brief Validates the archive and the store's consistency; throws io::ModelFileError. Reads
   /// the features of `descriptors` only (all when empty), each matrix straight into its
   /// Eigen storage (FeatureStoreReader::load); an unknown name is std::invalid_argument.
   static FeatureStore load(const std::string& path, const std::vector<std::string>& descriptors = {});
 
-  /// libsvm/liblinear text format, one line per frame: "<label index> 1:v1 2:v2 ..."
+  /// \brief libsvm/liblinear text format, one line per frame: "<label index> 1:v1 2:v2 ..."
   /// (1-based feature indices, zeros omitted) over the given descriptors concatenated;
   /// label indices are 1-based positions in `classes` (written alongside as
   /// <path>.classes). Atomic.
   void exportLibsvm(const std::string& path, const std::vector<std::string>& descriptors, bool instance_labels) const;
 };
 
-/// A feature store file opened for reading: everything but the feature matrices is read
+/// \brief A feature store file opened for reading: everything but the feature matrices is read
 /// and checked on opening, the matrices of the chosen descriptors on load(). Peak memory
 /// is the chosen matrices (HDF5 reads each into its Eigen::MatrixXf, no second copy).
 /// What is verified: see io::ArchiveReader (the root checksum and every entry read; a
 /// corrupted payload of a descriptor that is not loaded goes unnoticed).
 class FeatureStoreReader {
  public:
-  /// Opens `path`: the archive (io::ArchiveReader), store/kind, frames, failures, config,
+  /// \brief Opens `path`: the archive (io::ArchiveReader), store/kind, frames, failures, config,
   /// and each features/<descriptor> entry's kind and shape (a row per frame) from its
   /// header. Throws io::ModelFileError naming the file, as FeatureStore::load always did.
   explicit FeatureStoreReader(const std::string& path);
 
   const std::string& path() const { return archive_.path(); }
-  /// The store without features: frames, failures, config.
+  /// \brief The store without features: frames, failures, config.
   const FeatureStore& metadata() const { return metadata_; }
-  /// The descriptors the file holds (its features/<name> entries), sorted by name.
+  /// \brief The descriptors the file holds (its features/<name> entries), sorted by name.
   const std::vector<std::string>& descriptors() const { return descriptors_; }
-  /// The metadata with the features of `descriptors` (all when empty), each read and
+  /// \brief The metadata with the features of `descriptors` (all when empty), each read and
   /// checked against its entry checksum (io::ModelFileError ChecksumMismatch naming the
   /// file and the entry). A name the file does not hold is std::invalid_argument naming it
   /// and listing what the store has, thrown before any matrix is read.

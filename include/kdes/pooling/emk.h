@@ -60,15 +60,15 @@
 
 namespace kdes::pooling {
 
-/// Configuration (what the user chooses).
+/// \brief Configuration of EMK pooling (what the user chooses).
 struct EMKParams {
   double gamma = 0;  ///< word kernel width; > 0 (package values: emk_defaults.h)
-  std::vector<int> pyramid_levels{1, 2, 3};
+  std::vector<int> pyramid_levels{1, 2, 3};  ///< p x p cells per level; every p >= 1
   bool strongest_per_word = true;  ///< package behaviour; false = plain EMK mean
   double ridge = 1e-6;             ///< added to K_B's diagonal (package: 1e-6)
 };
 
-/// What is learned: the codebook and its G (saved in model files).
+/// \brief What EMK learns: the codebook and its G (saved in model files by pooling::saveEMK).
 struct EMKModel {
   Eigen::MatrixXf words;  ///< d x K, one word per column
   Eigen::MatrixXf G;      ///< K x K upper triangular, G^T G = inv(K_B)
@@ -76,39 +76,66 @@ struct EMKModel {
   double ridge = 0;       ///< the ridge G was computed with
 };
 
+/// \brief EMK pooling of a frame's local descriptors into one object-level vector (see the
+/// header comment for the maths).
+///
+/// Thread-safety: once fitted, const members (pool, poolMany, wordKernels) may be called
+/// from several threads at once; OpenBLAS is set to one thread (process-wide, the first
+/// time EMK uses it) so that frames pooled in parallel neither oversubscribe nor depend on
+/// the thread count.
 class EMK {
  public:
+  /// \throws std::invalid_argument for gamma not finite and > 0, ridge < 0, no pyramid
+  ///         level or a level < 1.
   explicit EMK(EMKParams params);
   const EMKParams& params() const { return params_; }
 
-  /// Computes G from the words (d x K, K >= 1) in double precision. Throws
-  /// std::invalid_argument for empty or non-finite words and std::runtime_error when
-  /// K_B + ridge I is not numerically positive definite (e.g. many duplicate words).
+  /// \brief Computes G from the codebook, in double precision.
+  /// \param words  d x K codebook, one word per column, K >= 1 (pooling::KMeans centres).
+  /// \throws std::invalid_argument for empty or non-finite words; std::runtime_error when
+  ///         K_B + ridge I is not numerically positive definite (e.g. many duplicate words).
   void fit(const Eigen::MatrixXf& words);
-  /// Installs a learned model (e.g. loaded from a file); throws std::invalid_argument when
-  /// its shapes are inconsistent or its gamma / ridge differ from params().
+  /// \brief Installs a learned model (e.g. loaded from a file).
+  /// \throws std::invalid_argument when its shapes are inconsistent or its gamma / ridge
+  ///         differ from params() (relative 1e-12).
   void setModel(EMKModel model);
+  /// \brief Whether a model is installed (by fit() or setModel()).
   bool isFitted() const { return model_.words.cols() > 0; }
+  /// \brief The learned model. \throws std::logic_error when not fitted.
   const EMKModel& model() const;
 
+  /// \brief K, the codebook size (0 when not fitted).
   int numWords() const { return static_cast<int>(model_.words.cols()); }
+  /// \brief sum of p^2 over the pyramid levels (14 for 1, 2, 3).
   int numCells() const;
+  /// \brief Length of a pooled feature: numCells() * numWords().
   int featureDim() const { return numCells() * numWords(); }
 
-  /// The pooled feature of one frame's descriptors (featureDim() values). Throws
-  /// std::invalid_argument when not fitted, on a dimension mismatch, or when the
-  /// descriptors are non-empty but the image size is not positive.
+  /// \brief The pooled feature of one frame.
+  /// \param descriptors  values d x n (d as the codebook), positions 2 x n in pixels of an
+  ///                     image_width x image_height extent; columns with NaN/Inf values or
+  ///                     positions are ignored.
+  /// \return featureDim() values, cells level by level (row-major within a level), K each;
+  ///         zeros when no descriptor is usable.
+  /// \throws std::logic_error when not fitted; std::invalid_argument on a dimension
+  ///         mismatch, values and positions of different counts, or a non-positive image
+  ///         size with usable descriptors.
   Eigen::VectorXf pool(const LocalDescriptors& descriptors) const;
-  /// pool() for many frames, one column each; parallel over frames (0 = all threads),
-  /// identical results for any thread count.
+  /// \brief pool() for many frames, in parallel over the frames.
+  /// \param num_threads  OpenMP threads (0 = all); results are identical for any count.
+  /// \return featureDim() x frames.size(), one column per frame.
+  /// \throws std::invalid_argument naming a frame that failed and why (as pool()).
   Eigen::MatrixXf poolMany(const std::vector<LocalDescriptors>& frames, int num_threads = 0) const;
 
-  /// Word kernels k(x_j, b_k) for the columns of X (d x N): K x N.
+  /// \brief Word kernels k(x_j, b_k) for the columns of X (d x N).
+  /// \return K x N. \throws std::logic_error when not fitted; std::invalid_argument on a
+  ///         dimension mismatch.
   Eigen::MatrixXf wordKernels(const Eigen::MatrixXf& X) const;
 
-  /// Cell of a position within level p (row-major), by the rule in the header comment.
+  /// \brief Cell of a 0-based pixel position within level p (row-major, 0..p^2-1), by the
+  /// rule in the header comment; positions outside the extent are clamped to the border cells.
   static int cellIndex(double x, double y, int width, int height, int p);
-  /// Level weights (1/p^2) / sum_q (1/q^2).
+  /// \brief Level weights (1/p^2) / sum_q (1/q^2), one per level, in the given order.
   static std::vector<double> levelWeights(const std::vector<int>& levels);
 
  private:
@@ -119,12 +146,15 @@ class EMK {
   Eigen::MatrixXd G_d_;             ///< G in double (the product G * cell means, see Precision)
 };
 
-/// G = upper Cholesky factor of inv(exp(-gamma ||b_i - b_j||^2) + ridge I), in double.
+/// \brief G = upper Cholesky factor of inv(exp(-gamma ||b_i - b_j||^2) + ridge I), in double.
+/// \param words  d x K codebook. \return K x K upper triangular.
+/// \throws std::runtime_error when K_B + ridge I or its inverse is not positive definite.
 Eigen::MatrixXd emkProjection(const Eigen::MatrixXf& words, double gamma, double ridge);
 
-/// sign(x) |x|^alpha elementwise (package: alpha = 0.3, applied to pooled features before
-/// the linear SVM; combined descriptors are concatenated first).
+/// \brief sign(x) |x|^alpha elementwise, in place (package: alpha = 0.3, applied to pooled
+/// features before the linear SVM; combined descriptors are concatenated first).
 void powerTransformInPlace(Eigen::MatrixXf& X, double alpha = 0.3);
+/// \brief The same, returning a transformed copy of X.
 Eigen::MatrixXf powerTransform(const Eigen::MatrixXf& X, double alpha = 0.3);
 
 }  // namespace kdes::pooling

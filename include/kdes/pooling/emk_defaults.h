@@ -7,24 +7,29 @@
 
 namespace kdes::pooling {
 
-/// Package EMK gammas (kdes_2.0, demo_rgbd settings).
+/// \name Package EMK gammas (kdes_2.0, demo_rgbd settings)
+/// \{
 inline constexpr double kEmkGammaGradient = 0.001;  ///< depth and RGB gradient KDES
 inline constexpr double kEmkGammaDepthLBP = 0.1;    ///< depth LBP KDES
 inline constexpr double kEmkGammaSpin = 0.1;        ///< normal / spin KDES
 inline constexpr double kEmkGammaSize = 1.0;        ///< size KDES
 inline constexpr double kEmkGammaRgbLBP = 0.01;     ///< RGB LBP KDES
 inline constexpr double kEmkGammaColor = 0.01;      ///< colour KDES
+/// \}
 
-/// Package defaults of codebook learning and pooling.
+/// \name Package defaults of codebook learning and pooling
+/// \{
 inline constexpr int kEmkNumWords = 1000;               ///< words per descriptor type
 inline constexpr int kEmkSamplesPerFrame = 10;          ///< descriptors sampled per training frame
 inline constexpr int kEmkKMeansIterations = 50;         ///< Lloyd iterations
 inline constexpr double kEmkRidge = 1e-6;               ///< K_B + 1e-6 I before inversion
 inline constexpr double kPowerTransformExponent = 0.3;  ///< sign(x) |x|^0.3 before the SVM
+/// \}
 
-/// The package gamma for a descriptor name: "depth_gradient", "rgb_gradient",
-/// "gradient", "depth_lbp", "rgb_lbp", "spin", "normal", "size", "color"/"colour".
-/// Throws std::invalid_argument naming the unknown name and the known ones.
+/// \brief The package gamma for a descriptor name.
+/// \param descriptor  "depth_gradient", "rgb_gradient", "gradient", "depth_lbp", "rgb_lbp",
+///                    "spin", "normal", "size", "color" or "colour".
+/// \throws std::invalid_argument naming the unknown name and the known ones.
 inline double packageEmkGamma(const std::string& descriptor) {
   if (descriptor == "depth_gradient" || descriptor == "rgb_gradient" || descriptor == "gradient")
     return kEmkGammaGradient;

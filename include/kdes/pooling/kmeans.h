@@ -33,11 +33,12 @@
 
 namespace kdes::pooling {
 
+/// \brief How the initial words are chosen (see above).
 enum class KMeansInit { RandomSamples, KMeansPlusPlus };
-/// What the update step does with a word that has no samples (see above).
+/// \brief What the update step does with a word that has no samples (see above).
 enum class EmptyWordRule { KeepCentre, MoveToFarthest };
 
-/// Configuration of codebook learning (what the user chooses).
+/// \brief Configuration of codebook learning (what the user chooses).
 struct KMeansParams {
   int num_words = 1000;     ///< package: 1000
   int max_iterations = 50;  ///< package: 50 Lloyd iterations
@@ -47,7 +48,7 @@ struct KMeansParams {
   int num_threads = 0;  ///< OpenMP threads; 0 = all available
 };
 
-/// What k-means learned, and how it went.
+/// \brief What k-means learned, and how it went.
 struct KMeansResult {
   Eigen::MatrixXf centers;       ///< d x num_words, one word per column
   std::vector<int> assignments;  ///< word of each sample after the last assignment step
@@ -59,32 +60,44 @@ struct KMeansResult {
   int empty_cluster_moves = 0;  ///< empty words met over the update steps (moved or kept)
 };
 
+/// \brief Lloyd's k-means (see the header comment). Holds only the configuration: fit() is
+/// const and may be called from several threads at once.
 class KMeans {
  public:
   explicit KMeans(KMeansParams params = {}) : params_(params) {}
   const KMeansParams& params() const { return params_; }
 
-  /// Learns num_words centres from the columns of `samples` (d x n, n >= num_words).
-  /// Throws std::invalid_argument (naming the numbers) when n < num_words, when the
-  /// samples are empty or hold NaN/Inf, or when parameters are out of range.
+  /// \brief Learns num_words centres.
+  /// \param samples  d x n, one sample per column, n >= num_words.
+  /// \return the centres (d x num_words), the final assignments and the objective history;
+  ///         identical for any num_threads.
+  /// \throws std::invalid_argument (naming the numbers) when n < num_words, when the
+  ///         samples are empty or hold NaN/Inf, or when parameters are out of range.
   KMeansResult fit(const Eigen::MatrixXf& samples) const;
 
  private:
   KMeansParams params_;
 };
 
-/// Index of the nearest centre (columns of `centers`) for every column of `samples`.
+/// \brief Index of the nearest centre (columns of `centers`) for every column of `samples`,
+/// by the float distance expansion k-means uses (ties: the lowest index).
+/// \param num_threads  OpenMP threads (0 = all); the result does not depend on it.
+/// \throws std::invalid_argument on a dimension mismatch or no centres.
 std::vector<int> assignToNearest(const Eigen::MatrixXf& samples, const Eigen::MatrixXf& centers,
                                  int num_threads = 0);
 
-/// Codebook training samples: from frame `frame_index`, `per_frame` descriptors chosen
+/// \brief Codebook training samples: from frame `frame_index`, `per_frame` descriptors chosen
 /// without replacement with the seed deriveSeed(seed, frame_index) (all of them when the
 /// frame has fewer). Per-frame seeds make the sample independent of the order frames are
 /// processed in. Package default: 10 per frame.
+/// \return frame.dim() x min(per_frame, frame.size()). \throws std::invalid_argument for
+///         per_frame < 0.
 Eigen::MatrixXf sampleFrameDescriptors(const LocalDescriptors& frame, int per_frame,
                                        std::uint64_t seed, std::uint64_t frame_index);
 
-/// The same for a list of frames (frame i uses frame_index i), concatenated in order.
+/// \brief The same for a list of frames (frame i uses frame_index i), concatenated in order;
+/// empty frames are skipped.
+/// \throws std::invalid_argument when two non-empty frames have different dimensions.
 Eigen::MatrixXf sampleDescriptors(const std::vector<LocalDescriptors>& frames, int per_frame,
                                   std::uint64_t seed);
 

@@ -14,33 +14,44 @@
 
 namespace kdes::pooling {
 
+/// \brief Configuration of PCA.
 struct PCAParams {
   int num_components = 1000;  ///< k; must be <= min(D, N - 1)
   bool whiten = false;        ///< divide each output by sqrt(lambda)
 };
 
-/// What PCA learns (saved in model files).
+/// \brief What PCA learns (saved in model files by pooling::savePCA).
 struct PCAModel {
   Eigen::VectorXf mean;                ///< D
   Eigen::MatrixXf components;          ///< D x k, orthonormal columns, by decreasing variance
   Eigen::VectorXd explained_variance;  ///< k eigenvalues of the covariance
 };
 
+/// \brief Principal component analysis of the columns of a matrix (see the header
+/// comment). Const members are safe to call from several threads.
 class PCA {
  public:
   explicit PCA(PCAParams params = {}) : params_(params) {}
   const PCAParams& params() const { return params_; }
 
-  /// Throws std::invalid_argument when k is out of range or X holds NaN/Inf.
+  /// \brief Learns the mean and the top num_components components of X (D x N, N >= 2).
+  /// \throws std::invalid_argument when k is out of range (k <= min(D, N - 1)), X holds
+  ///         NaN/Inf, or (D > N) the data has rank below k; std::runtime_error when the
+  ///         eigendecomposition fails.
   void fit(const Eigen::MatrixXf& X);
-  /// Throws std::invalid_argument when the model's shapes do not match params().
+  /// \brief Installs a learned model.
+  /// \throws std::invalid_argument when the model's shapes do not match params().
   void setModel(PCAModel model);
   bool isFitted() const { return model_.components.cols() > 0; }
+  /// \brief The learned model. \throws std::logic_error when not fitted.
   const PCAModel& model() const;
+  /// \brief D (0 when not fitted).
   int inputDim() const { return static_cast<int>(model_.mean.size()); }
+  /// \brief k (0 when not fitted).
   int outputDim() const { return static_cast<int>(model_.components.cols()); }
 
-  /// k x N projections of the columns of X (D x N).
+  /// \brief k x N projections of the columns of X (D x N), in float.
+  /// \throws std::logic_error when not fitted; std::invalid_argument when X has not D rows.
   Eigen::MatrixXf transform(const Eigen::MatrixXf& X) const;
 
  private:

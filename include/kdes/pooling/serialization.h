@@ -19,15 +19,27 @@
 
 namespace kdes::pooling {
 
+/// \brief Writes a fitted EMK's parameters, codebook and G into `group` (layout above).
+/// \throws std::logic_error when `emk` is not fitted; std::invalid_argument when the entry
+///         names are invalid or clash with existing groups (io::ModelArchive).
 void saveEMK(io::ModelArchive& archive, const std::string& group, const EMK& emk);
+/// \brief Reads the EMK saved in `group`.
+/// \throws io::ModelFileError naming the file and the entry when an entry is missing, of
+///         the wrong type or shape, or the parameters are invalid or do not fit the model.
 EMK loadEMK(const io::ModelArchive& archive, const std::string& group);
-/// As loadEMK, and fails unless the stored parameters equal `expected`.
+/// \brief As loadEMK, and fails (io::ModelFileError, both parameter sets quoted) unless the
+/// stored parameters equal `expected` exactly.
 EMK loadEMK(const io::ModelArchive& archive, const std::string& group, const EMKParams& expected);
 
+/// \brief Writes a fitted PCA into `group` (layout above). \throws as saveEMK.
 void savePCA(io::ModelArchive& archive, const std::string& group, const PCA& pca);
+/// \brief Reads the PCA saved in `group`. \throws as loadEMK.
 PCA loadPCA(const io::ModelArchive& archive, const std::string& group);
 
+/// \brief EMKParams as the JSON object stored in `<group>/params` and in configurations.
 nlohmann::json toJson(const EMKParams& p);
-EMKParams emkParamsFromJson(const nlohmann::json& j);  ///< throws std::invalid_argument
+/// \brief The inverse of toJson(EMKParams): every key required, no others.
+/// \throws std::invalid_argument naming a missing, extra or mistyped key.
+EMKParams emkParamsFromJson(const nlohmann::json& j);
 
 }  // namespace kdes::pooling
