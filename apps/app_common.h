@@ -9,7 +9,7 @@
 #include <string>
 #include <unistd.h>
 
-#include "kdes/io/dataset.h"
+#include "kdes/frames/dataset.h"
 #include "kdes/version.h"
 
 namespace kdes::app {
@@ -48,7 +48,7 @@ inline int parse(CLI::App& app, int argc, char** argv) {
 /// takes exactly one argument, so "--instance apple_1 DATASET_DIR" leaves the folder
 /// positional.
 struct DatasetFlags {
-  kdes::io::DatasetFilter filter;
+  kdes::frames::DatasetFilter filter;
   void add(CLI::App& app) {
     app.add_option("--subsample", filter.subsample, "keep every K-th frame of each video (the papers use 5)")
         ->check(CLI::PositiveNumber);
@@ -65,7 +65,7 @@ struct DatasetFlags {
   /// What an empty selection means, for the message: each filter value that matches no
   /// frame of `scanned` ("no frame matches --instance apple_9"), or the filters together,
   /// or a folder without frames.
-  std::string whyEmpty(const kdes::io::Dataset& scanned) const {
+  std::string whyEmpty(const kdes::frames::Dataset& scanned) const {
     if (scanned.empty())
       return scanned.root() +
              ": no frames found (expected <category>_<instance>_<video>_<frame>_depthcrop.png files, in "
@@ -94,14 +94,14 @@ struct DatasetFlags {
   }
 
   /// Scans `root` and applies the filters; `malformed` (when given) sees each file whose
-  /// name does not parse, before the check. Throws (io::FrameError for a missing root,
+  /// name does not parse, before the check. Throws (frames::FrameError for a missing root,
   /// std::runtime_error with whyEmpty()'s message when nothing is selected).
-  kdes::io::Dataset select(const std::string& root,
+  kdes::frames::Dataset select(const std::string& root,
                            const std::function<void(const std::string&)>& malformed = {}) const {
-    const kdes::io::Dataset scanned = kdes::io::Dataset::scan(root);
+    const kdes::frames::Dataset scanned = kdes::frames::Dataset::scan(root);
     if (malformed)
       for (const auto& m : scanned.malformed()) malformed(m);
-    kdes::io::Dataset ds = scanned.filtered(filter);
+    kdes::frames::Dataset ds = scanned.filtered(filter);
     if (ds.empty()) throw std::runtime_error(whyEmpty(scanned));
     return ds;
   }

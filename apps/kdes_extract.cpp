@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
     err(e.what());
     return app::kUsage;
   }
-  io::Dataset dataset;
+  frames::Dataset dataset;
   try {
     if (!config_file.empty()) config = pipeline::loadConfigFile(config_file);
     dataset = ds_flags.select(root, [](const std::string& m) { std::cerr << "kdes_extract: warning: not a frame file: " << m << "\n"; });
@@ -145,7 +145,7 @@ int main(int argc, char** argv) {
     eo.config = stored_config;
     eo.progress_tty = app::stderrIsTty();
     eo.log = log;
-    const auto sum = pipeline::runExtraction(dataset, [&](const io::RGBDFrame& f) { return extractor(f); }, eo);
+    const auto sum = pipeline::runExtraction(dataset, [&](const frames::RGBDFrame& f) { return extractor(f); }, eo);
     if (eo.progress_tty) std::cerr << "\n";
     std::cerr << "summary: " << sum.computed << " frames described, " << sum.failed << " skipped, "
               << sum.already_done << " already done, in " << static_cast<int>(sum.seconds) << " s ("

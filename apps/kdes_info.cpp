@@ -25,9 +25,9 @@ int main(int argc, char** argv) {
   app.add_option("--frames", max_frames, "print per-frame statistics for the first N frames (0 = all)");
   if (int rc = kdes::app::parse(app, argc, argv); rc >= 0) return rc;
 
-  kdes::io::Dataset ds, scanned;
+  kdes::frames::Dataset ds, scanned;
   try {
-    scanned = kdes::io::Dataset::scan(root);
+    scanned = kdes::frames::Dataset::scan(root);
     ds = scanned.filtered(ds_flags.filter);
   } catch (const std::exception& e) {
     std::cerr << "kdes_info: " << e.what() << "\n";
@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
   const kdes::geometry::Intrinsics K;
   pcl::PointCloud<pcl::PointXYZRGB> cloud;
   for (std::size_t i = 0; i < ds.size(); ++i) {
-    kdes::io::RGBDFrame f;
+    kdes::frames::RGBDFrame f;
     try {
       f = ds.load(i);
     } catch (const std::exception& e) {

@@ -22,8 +22,8 @@ namespace {
 
 struct Item {
   std::string name;  // frame id or file
-  std::function<io::RGBDFrame()> load;
-  std::optional<io::FrameId> id;
+  std::function<frames::RGBDFrame()> load;
+  std::optional<frames::FrameId> id;
 };
 
 /// The .pcd files under `dir` (recursively, following symlinked folders), in natural order.
@@ -36,7 +36,7 @@ std::vector<std::string> pcdFiles(const std::string& dir) {
     if (it.depth() > 8) it.disable_recursion_pending();  // symlink loops
     if (it->path().extension() == ".pcd") out.push_back(it->path().string());
   }
-  std::sort(out.begin(), out.end(), io::naturalLess);
+  std::sort(out.begin(), out.end(), frames::naturalLess);
   return out;
 }
 
@@ -45,16 +45,16 @@ std::vector<std::string> pcdFiles(const std::string& dir) {
 /// x right, y forward, z up) or "auto": the depth axis is whichever of y and z has the
 /// larger median (in a 640 x 480 view with f = 570 px a lateral offset is at most 0.56
 /// of the depth, so the depth axis always has the larger median).
-io::RGBDFrame loadCloudFrame(const std::string& in, const std::string& axes, const geometry::Intrinsics& K) {
+frames::RGBDFrame loadCloudFrame(const std::string& in, const std::string& axes, const geometry::Intrinsics& K) {
   pcl::PointCloud<pcl::PointXYZRGB> cloud;
-  if (!fs::exists(in)) throw io::FrameError(io::FrameError::Kind::MissingFile, in, "file does not exist");
+  if (!fs::exists(in)) throw frames::FrameError(frames::FrameError::Kind::MissingFile, in, "file does not exist");
   // Read the untyped cloud first: PCL's typed conversion indexes
   // point 0 of an empty cloud (undefined behaviour in PCL 1.13).
   pcl::PCLPointCloud2 blob;
   if (pcl::io::loadPCDFile(in, blob) < 0)
-    throw io::FrameError(io::FrameError::Kind::CorruptImage, in, "not a readable PCD file");
+    throw frames::FrameError(frames::FrameError::Kind::CorruptImage, in, "not a readable PCD file");
   if (static_cast<std::uint64_t>(blob.width) * blob.height == 0 || blob.data.empty())
-    throw io::FrameError(io::FrameError::Kind::CorruptImage, in, "PCD file holds no points");
+    throw frames::FrameError(frames::FrameError::Kind::CorruptImage, in, "PCD file holds no points");
   pcl::fromPCLPointCloud2(blob, cloud);
   bool dataset_axes = axes == "dataset";
   if (axes == "auto") {
@@ -140,16 +140,16 @@ int main(int argc, char** argv) {
     const geometry::Intrinsics K = rec->config().intrinsics;
     items.push_back({stem,
                      [path, pcd_axes, K, stem] {
-                       io::RGBDFrame f = loadCloudFrame(path, pcd_axes, K);
-                       if (auto id = io::parseFrameId(stem)) f.id = *id;
+                       frames::RGBDFrame f = loadCloudFrame(path, pcd_axes, K);
+                       if (auto id = frames::parseFrameId(stem)) f.id = *id;
                        return f;
                      },
-                     io::parseFrameId(stem)});
+                     frames::parseFrameId(stem)});
   };
   for (const auto& in : inputs) {
     std::error_code ec;
     if (fs::is_directory(in, ec)) {
-      io::Dataset ds;
+      frames::Dataset ds;
       try {
         ds = ds_flags.select(in);
       } catch (const std::exception& e) {
@@ -167,22 +167,22 @@ int main(int argc, char** argv) {
         return app::kInputError;
       }
       for (const auto& e : ds.entries()) {
-        const io::FramePaths p = e.paths;
-        items.push_back({e.id.name(), [p] { return io::loadFrame(p); }, e.id});
+        const frames::FramePaths p = e.paths;
+        items.push_back({e.id.name(), [p] { return frames::loadFrame(p); }, e.id});
       }
     } else if (fs::path(in).extension() == ".pcd") {
       addCloud(in);
     } else {
       std::string stem;
-      io::FrameFileKind kind;
+      frames::FrameFileKind kind;
       bool full = false;
       const std::string file = fs::path(in).filename().string();
-      if (!io::splitFrameFileName(file, stem, kind, full) || !io::parseFrameId(stem)) {
+      if (!frames::splitFrameFileName(file, stem, kind, full) || !frames::parseFrameId(stem)) {
         err(in + ": not a dataset folder, a frame file (<category>_<instance>_<video>_<frame>_depthcrop.png, ...) or a .pcd");
         return app::kInputError;
       }
-      const io::FramePaths p = io::FramePaths::forCrop(fs::path(in).parent_path().string(), stem);
-      items.push_back({stem, [p] { return io::loadFrame(p); }, io::parseFrameId(stem)});
+      const frames::FramePaths p = frames::FramePaths::forCrop(fs::path(in).parent_path().string(), stem);
+      items.push_back({stem, [p] { return frames::loadFrame(p); }, frames::parseFrameId(stem)});
     }
   }
 

@@ -17,12 +17,12 @@
 #include "kdes/features/covariance_descriptor.h"
 #include "kdes/features/covariance_estimation.h"
 #include "kdes/geometry/back_projection.h"
-#include "kdes/io/dataset.h"
+#include "kdes/frames/dataset.h"
 
 namespace {
 
 struct Crops {
-  std::vector<kdes::io::RGBDFrame>
+  std::vector<kdes::frames::RGBDFrame>
       frames;  // [0] median size, [1] closest to 150 x 150, [2] largest, [3] 150 x 150 cut of [2]
   bool ok = false;
 };
@@ -33,18 +33,18 @@ const Crops& crops() {
     const std::filesystem::path root =
         std::filesystem::path(KDES_SHARED_DIR) / "data" / "rgbd-object-sample";
     if (!std::filesystem::exists(root)) return out;
-    const auto ds = kdes::io::Dataset::scan(root.string());
+    const auto ds = kdes::frames::Dataset::scan(root.string());
     // Every 10th frame of each video plus the frames of the small instances (cereal_box,
     // cap, ... hold the larger crops).
-    kdes::io::DatasetFilter f;
+    kdes::frames::DatasetFilter f;
     f.subsample = 10;
-    kdes::io::Dataset sub = ds.filtered(f);
-    std::vector<kdes::io::DatasetEntry> entries = sub.entries();
+    kdes::frames::Dataset sub = ds.filtered(f);
+    std::vector<kdes::frames::DatasetEntry> entries = sub.entries();
     for (const char* inst : {"bowl_1", "cap_1", "cell_phone_1", "cereal_box_1", "coffee_mug_1",
                              "food_box_1", "pliers_1", "soda_can_1"}) {
-      kdes::io::DatasetFilter g;
+      kdes::frames::DatasetFilter g;
       g.instances = {inst};
-      const kdes::io::Dataset one = ds.filtered(g);
+      const kdes::frames::Dataset one = ds.filtered(g);
       for (const auto& e : one.entries())
         if (e.id.frame % 10 != 1) entries.push_back(e);  // the 1st is already in `sub`
     }
@@ -52,7 +52,7 @@ const Crops& crops() {
     std::size_t best150 = 0;
     double best150_err = 1e300;
     for (std::size_t i = 0; i < entries.size(); ++i) {
-      const auto fr = kdes::io::loadFrame(entries[i].paths);
+      const auto fr = kdes::frames::loadFrame(entries[i].paths);
       if (!fr.hasColor()) continue;
       areas.push_back({fr.width() * fr.height(), i});
       const double err = std::abs(fr.width() - 150.0) + std::abs(fr.height() - 150.0);
@@ -63,14 +63,14 @@ const Crops& crops() {
     }
     if (areas.empty()) return out;
     std::sort(areas.begin(), areas.end());
-    out.frames.push_back(kdes::io::loadFrame(entries[areas[areas.size() / 2].second].paths));
-    out.frames.push_back(kdes::io::loadFrame(entries[best150].paths));
-    out.frames.push_back(kdes::io::loadFrame(entries[areas.back().second].paths));
+    out.frames.push_back(kdes::frames::loadFrame(entries[areas[areas.size() / 2].second].paths));
+    out.frames.push_back(kdes::frames::loadFrame(entries[best150].paths));
+    out.frames.push_back(kdes::frames::loadFrame(entries[areas.back().second].paths));
     // [3]: a 150 x 150 cut from the centre of the largest crop (the image benchmarks' choice).
     const auto& big = out.frames.back();
     if (big.width() >= 150 && big.height() >= 150) {
       const cv::Rect roi((big.width() - 150) / 2, (big.height() - 150) / 2, 150, 150);
-      kdes::io::RGBDFrame cut = big;
+      kdes::frames::RGBDFrame cut = big;
       cut.color = big.color(roi).clone();
       cut.depth = big.depth(roi).clone();
       cut.mask = big.mask(roi).clone();
@@ -91,7 +91,7 @@ const char* kSets[] = {"PCN", "PCIMIDNKk"};
 
 int threadsArg(int64_t a) { return a == 0 ? omp_get_max_threads() : static_cast<int>(a); }
 
-void setLabel(benchmark::State& st, const kdes::io::RGBDFrame& fr, const char* set, int threads) {
+void setLabel(benchmark::State& st, const kdes::frames::RGBDFrame& fr, const char* set, int threads) {
   st.SetLabel(std::string(set) + " " + std::to_string(fr.width()) + "x" +
               std::to_string(fr.height()) + " t" + std::to_string(threads));
 }

@@ -26,7 +26,7 @@
 #include "kdes/features/size_kdes.h"
 #include "kdes/features/spin_kdes.h"
 #include "kdes/geometry/back_projection.h"
-#include "kdes/io/dataset.h"
+#include "kdes/frames/dataset.h"
 
 namespace {
 
@@ -45,7 +45,7 @@ struct Crops {
   bool ok = false;
 };
 
-Crop makeCrop(const kdes::io::RGBDFrame& fr) {
+Crop makeCrop(const kdes::frames::RGBDFrame& fr) {
   Crop c;
   c.name = fr.id.name() + " (" + std::to_string(fr.width()) + "x" + std::to_string(fr.height()) + ")";
   c.cloud.reset(new Cloud);
@@ -97,8 +97,8 @@ const Crops& crops() {
     Crops out;
     const std::filesystem::path root = std::filesystem::path(KDES_SHARED_DIR) / "data" / "rgbd-object-sample";
     if (!std::filesystem::exists(root)) return out;
-    const auto ds = kdes::io::Dataset::scan(root.string());
-    kdes::io::DatasetFilter f;
+    const auto ds = kdes::frames::Dataset::scan(root.string());
+    kdes::frames::DatasetFilter f;
     f.subsample = 10;
     const auto sub = ds.filtered(f);
     std::vector<std::pair<int, std::size_t>> areas;

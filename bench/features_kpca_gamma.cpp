@@ -19,7 +19,7 @@
 #include "kdes/features/kpca_shape.h"
 #include "kdes/features/size_kdes.h"
 #include "kdes/geometry/back_projection.h"
-#include "kdes/io/dataset.h"
+#include "kdes/frames/dataset.h"
 
 int main(int argc, char** argv) {
   std::vector<double> gammas = {10, 30, 100, 300, 1000, 3000};
@@ -32,10 +32,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "shared data not present: %s\n", root.c_str());
     return 0;
   }
-  kdes::io::DatasetFilter f;
+  kdes::frames::DatasetFilter f;
   f.instances = {"apple_1", "apple_3", "apple_5", "ball_1"};
   f.subsample = 5;
-  const auto ds = kdes::io::Dataset::scan(root.string()).filtered(f);
+  const auto ds = kdes::frames::Dataset::scan(root.string()).filtered(f);
   std::fprintf(stderr, "%zu frames\n", ds.size());
   struct Item {
     int label;

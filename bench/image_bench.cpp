@@ -20,7 +20,7 @@
 #include "kdes/image/color_kdes.h"
 #include "kdes/image/gradient_kdes.h"
 #include "kdes/image/lbp_kdes.h"
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/rgbd_frame.h"
 
 namespace fs = std::filesystem;
 using namespace kdes;
@@ -31,9 +31,9 @@ namespace {
 const fs::path kSample = fs::path(KDES_SHARED_DIR) / "data" / "rgbd-object-sample";
 
 struct Crops {
-  io::RGBDFrame median;       // median-size crop of the sample (every 7th frame scanned)
+  frames::RGBDFrame median;       // median-size crop of the sample (every 7th frame scanned)
   cv::Mat depth150, color150;  // 150 x 150 cut from a large real frame
-  std::vector<io::RGBDFrame> batch;  // every 5th frame of apple_1 video 1
+  std::vector<frames::RGBDFrame> batch;  // every 5th frame of apple_1 video 1
   bool ok = false;
 };
 
@@ -52,14 +52,14 @@ const Crops& crops() {
     std::sort(sizes.begin(), sizes.end());
     const fs::path med = sizes[sizes.size() / 2].second;
     const std::string stem = med.filename().string().substr(0, med.filename().string().size() - 14);
-    c.median = io::loadFrame(io::FramePaths::forCrop(med.parent_path().string(), stem));
-    const io::RGBDFrame big =
-        io::loadFrame(io::FramePaths::forCrop((kSample / "cereal_box" / "cereal_box_1").string(), "cereal_box_1_1_1"));
+    c.median = frames::loadFrame(frames::FramePaths::forCrop(med.parent_path().string(), stem));
+    const frames::RGBDFrame big =
+        frames::loadFrame(frames::FramePaths::forCrop((kSample / "cereal_box" / "cereal_box_1").string(), "cereal_box_1_1_1"));
     const cv::Rect r((big.width() - 150) / 2, (big.height() - 150) / 2, 150, 150);
     c.depth150 = big.depth(r).clone();
     c.color150 = big.color(r).clone();
     for (int f = 1; f <= 200; f += 5)
-      c.batch.push_back(io::loadFrame(io::FramePaths::forCrop((kSample / "apple" / "apple_1").string(),
+      c.batch.push_back(frames::loadFrame(frames::FramePaths::forCrop((kSample / "apple" / "apple_1").string(),
                                                               "apple_1_1_" + std::to_string(f))));
     std::cerr << "median crop: " << stem << " " << c.median.width() << "x" << c.median.height() << " (of "
               << sizes.size() << " scanned); 150x150 from cereal_box_1_1_1; batch " << c.batch.size() << " frames\n";

@@ -11,20 +11,20 @@
 
 #include "kdes/geometry/back_projection.h"
 #include "kdes/io/model_archive.h"
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/rgbd_frame.h"
 
 namespace fs = std::filesystem;
 
 static fs::path sampleDir() { return fs::path(KDES_SHARED_DIR) / "data"; }
 
-static kdes::io::FramePaths frame() {
-  return kdes::io::FramePaths::forCrop((sampleDir() / "rgbd-object-sample/cap/cap_1").string(), "cap_1_1_1");
+static kdes::frames::FramePaths frame() {
+  return kdes::frames::FramePaths::forCrop((sampleDir() / "rgbd-object-sample/cap/cap_1").string(), "cap_1_1_1");
 }
 
 static void BM_LoadFrame(benchmark::State& st) {
   const auto p = frame();
   if (!fs::exists(p.depth)) return st.SkipWithError("shared data absent");
-  for (auto _ : st) benchmark::DoNotOptimize(kdes::io::loadFrame(p));
+  for (auto _ : st) benchmark::DoNotOptimize(kdes::frames::loadFrame(p));
 }
 BENCHMARK(BM_LoadFrame)->Unit(benchmark::kMillisecond);
 
@@ -33,7 +33,7 @@ static void BM_LoadAndBackProject(benchmark::State& st) {
   if (!fs::exists(p.depth)) return st.SkipWithError("shared data absent");
   pcl::PointCloud<pcl::PointXYZRGB> cloud;
   for (auto _ : st) {
-    const auto f = kdes::io::loadFrame(p);
+    const auto f = kdes::frames::loadFrame(p);
     kdes::geometry::backProject(f, kdes::geometry::Intrinsics(), cloud);
     benchmark::DoNotOptimize(cloud.points.data());
   }
@@ -44,7 +44,7 @@ BENCHMARK(BM_LoadAndBackProject)->Unit(benchmark::kMillisecond);
 static void BM_BackProjectOnly(benchmark::State& st) {
   const auto p = frame();
   if (!fs::exists(p.depth)) return st.SkipWithError("shared data absent");
-  const auto f = kdes::io::loadFrame(p);
+  const auto f = kdes::frames::loadFrame(p);
   pcl::PointCloud<pcl::PointXYZRGB> cloud;
   for (auto _ : st) {
     kdes::geometry::backProject(f, kdes::geometry::Intrinsics(), cloud);

@@ -24,7 +24,7 @@
 #include <string>
 #include <vector>
 
-#include "kdes/io/dataset.h"
+#include "kdes/frames/dataset.h"
 #include "kdes/pipeline/config.h"
 #include "kdes/pipeline/descriptor_set.h"
 #include "kdes/pipeline/extractor.h"
@@ -40,7 +40,7 @@ std::string sampleRoot() {
 
 struct Setup {
   kp::PipelineConfig config;
-  std::vector<kdes::io::RGBDFrame> frames;
+  std::vector<kdes::frames::RGBDFrame> frames;
   std::unique_ptr<kp::FeatureExtractor> all;
   bool ok = false;
 };
@@ -49,10 +49,10 @@ const Setup& setup() {
   static const Setup s = [] {
     Setup r;
     if (!std::filesystem::exists(sampleRoot())) return r;
-    kdes::io::DatasetFilter f;
+    kdes::frames::DatasetFilter f;
     f.instances = {"apple_1", "ball_1"};
     f.subsample = 20;
-    const kdes::io::Dataset ds = kdes::io::Dataset::scan(sampleRoot()).filtered(f);
+    const kdes::frames::Dataset ds = kdes::frames::Dataset::scan(sampleRoot()).filtered(f);
     r.config.codebook.words = 1000;
     r.config.codebook.max_frames = 50;
     r.config.codebook.samples_per_frame = 40;

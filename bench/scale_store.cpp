@@ -39,7 +39,7 @@ constexpr int kCategories = 51, kInstances = 300;
 constexpr float kCategoryAmp = 0.2f, kInstanceAmp = 0.4f;
 
 struct Layout {
-  std::vector<io::FrameId> frames;
+  std::vector<frames::FrameId> frames;
   std::vector<int> category, instance;  // per frame, 0-based
 };
 

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "kdes/core/local_descriptors.h"
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/rgbd_frame.h"
 #include "kdes/pipeline/config.h"
 
 namespace kdes::python {

@@ -13,7 +13,7 @@
 #include "kdes/image/color_kdes.h"
 #include "kdes/image/gradient_kdes.h"
 #include "kdes/image/lbp_kdes.h"
-#include "kdes/io/frame_error.h"
+#include "kdes/frames/frame_error.h"
 #include "kdes/io/model_archive.h"
 #include "kdes/pipeline/extractor.h"
 #include "kdes/version.h"
@@ -21,7 +21,7 @@
 namespace kdes::python {
 namespace {
 
-using Frame = io::RGBDFrame;
+using Frame = frames::RGBDFrame;
 
 py::object matArray(const cv::Mat& m, py::handle owner, bool bgr_to_rgb = false) {
   if (m.empty()) return py::none();
@@ -171,7 +171,7 @@ void bindFrames(py::module_& m) {
              f->top_left = cv::Point(top_left.first, top_left.second);
              f->has_location = true;
              if (!name.empty()) {
-               const auto id = io::parseFrameId(name);
+               const auto id = frames::parseFrameId(name);
                if (!id) throw py::value_error("name: not <category>_<instance>_<video>_<frame>: " + name);
                f->id = *id;
              }
@@ -199,17 +199,17 @@ void bindFrames(py::module_& m) {
       [](const std::string& path) {
         namespace fs = std::filesystem;
         std::string stem;
-        io::FrameFileKind kind;
+        frames::FrameFileKind kind;
         bool full = false;
         const std::string file = fs::path(path).filename().string();
-        if (!io::splitFrameFileName(file, stem, kind, full))
+        if (!frames::splitFrameFileName(file, stem, kind, full))
           throw py::value_error(path + ": not a frame file (<category>_<instance>_<video>_<frame>_depthcrop.png, _crop.png, "
                                        "_maskcrop.png or _loc.txt)");
-        const io::FramePaths p = io::FramePaths::forCrop(fs::path(path).parent_path().string(), stem);
+        const frames::FramePaths p = frames::FramePaths::forCrop(fs::path(path).parent_path().string(), stem);
         py::gil_scoped_release release;
-        return std::make_shared<Frame>(io::loadFrame(p));
+        return std::make_shared<Frame>(frames::loadFrame(p));
       },
-      py::arg("path"), "Loads a frame from any of its files (io::loadFrame: the depth crop, colour, mask, location).");
+      py::arg("path"), "Loads a frame from any of its files (frames::loadFrame: the depth crop, colour, mask, location).");
 
   m.def(
       "back_project",
@@ -289,12 +289,12 @@ PYBIND11_MODULE(_kdes, m) {
   namespace py = pybind11;
   m.doc() = "kdes: depth kernel descriptors and covariance descriptors for RGB-D object recognition";
   m.attr("__version__") = KDES_VERSION_STRING;
-  static py::exception<kdes::io::FrameError> frame_error(m, "FrameError", PyExc_RuntimeError);
+  static py::exception<kdes::frames::FrameError> frame_error(m, "FrameError", PyExc_RuntimeError);
   static py::exception<kdes::io::ModelFileError> model_error(m, "ModelFileError", PyExc_RuntimeError);
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
-    } catch (const kdes::io::FrameError& e) {
+    } catch (const kdes::frames::FrameError& e) {
       frame_error(e.what());
     } catch (const kdes::io::ModelFileError& e) {
       model_error(e.what());

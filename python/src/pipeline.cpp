@@ -16,7 +16,7 @@
 namespace kdes::python {
 namespace {
 
-using Frame = io::RGBDFrame;
+using Frame = frames::RGBDFrame;
 
 /// Object-level vectors by descriptor name -> {name: (D,) float32 array owning its data}.
 py::dict featureDict(std::map<std::string, Eigen::VectorXf>&& feats) {

@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
     fs::create_directories(out);
     std::string stem = in.filename().string();
     stem = stem.substr(0, stem.rfind("_depthcrop.png"));
-    const kdes::io::RGBDFrame f = kdes::io::loadFrame(kdes::io::FramePaths::forCrop(in.parent_path().string(), stem));
+    const kdes::frames::RGBDFrame f = kdes::frames::loadFrame(kdes::frames::FramePaths::forCrop(in.parent_path().string(), stem));
     write(out, "gradient", kdes::image::GradientKDES().compute(f.depth));
     write(out, "lbp", kdes::image::LBPKDES().compute(f.depth));
     write(out, "color", kdes::image::ColorKDES().compute(f.color));

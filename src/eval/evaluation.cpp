@@ -12,7 +12,7 @@
 
 #include "kdes/eval/plots.h"
 #include "kdes/io/atomic_file.h"
-#include "kdes/io/dataset.h"
+#include "kdes/frames/dataset.h"
 
 namespace kdes::eval {
 namespace fs = std::filesystem;
@@ -67,7 +67,7 @@ MethodResult runMethod(const pipeline::FeatureStore& store, const std::vector<st
     for (int i : s.test) yte.push_back(labelOf(store.frames[i], label));
     // Folds of the classifier's own choices (late-fusion or automatic block weights):
     // by instance for category labels, by video for instance labels (validationGroups).
-    std::vector<io::FrameId> train_frames;
+    std::vector<frames::FrameId> train_frames;
     for (int i : s.train) train_frames.push_back(store.frames[i]);
     pipeline::ObjectClassifier clf(params);
     if (design) clf.fitDesign(*design, s.train, descs, ytr);
@@ -158,7 +158,7 @@ EvaluationReport evaluateStore(const pipeline::FeatureStore& store, pipeline::Fe
   }
   std::vector<std::string> classes;
   for (const auto& f : store.frames) classes.push_back(labelOf(f, rep.label));
-  std::sort(classes.begin(), classes.end(), io::naturalLess);
+  std::sort(classes.begin(), classes.end(), frames::naturalLess);
   classes.erase(std::unique(classes.begin(), classes.end()), classes.end());
   log("evaluating " + std::to_string(descs.size()) + " descriptor(s) on " + std::to_string(rep.splits.size()) +
       " split(s) of " + (greedy ? "greedy/" + protocolName(p) : opt.protocol));

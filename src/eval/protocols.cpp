@@ -20,7 +20,7 @@ std::vector<int> permutation(int n, core::SeededRng& rng) {
 }
 
 // category -> its instance names, in natural order of appearance.
-std::map<std::string, std::vector<std::string>> instancesByCategory(const std::vector<io::FrameId>& frames) {
+std::map<std::string, std::vector<std::string>> instancesByCategory(const std::vector<frames::FrameId>& frames) {
   std::map<std::string, std::vector<std::string>> out;
   for (const auto& f : frames) {
     auto& v = out[f.category];
@@ -29,7 +29,7 @@ std::map<std::string, std::vector<std::string>> instancesByCategory(const std::v
   return out;
 }
 
-Split categorySplit(const std::vector<io::FrameId>& frames, const std::vector<std::string>& categories,
+Split categorySplit(const std::vector<frames::FrameId>& frames, const std::vector<std::string>& categories,
                     const std::map<std::string, std::vector<std::string>>& by_cat, core::SeededRng& rng) {
   std::set<std::string> held_out;
   const std::set<std::string> wanted(categories.begin(), categories.end());
@@ -78,11 +78,11 @@ LabelKind protocolLabel(Protocol p) {
   return (p == Protocol::InstanceLSO || p == Protocol::InstanceACF) ? LabelKind::Instance : LabelKind::Category;
 }
 
-std::string labelOf(const io::FrameId& id, LabelKind kind) {
+std::string labelOf(const frames::FrameId& id, LabelKind kind) {
   return kind == LabelKind::Category ? id.category : id.instanceName();
 }
 
-std::vector<Split> makeSplits(const std::vector<io::FrameId>& frames, Protocol protocol, const ProtocolOptions& opt) {
+std::vector<Split> makeSplits(const std::vector<frames::FrameId>& frames, Protocol protocol, const ProtocolOptions& opt) {
   if (frames.empty()) throw std::invalid_argument("no frames to split");
   const int trials = std::max(1, opt.trials);
   std::vector<Split> out;
@@ -197,7 +197,7 @@ std::vector<Split> makeSplits(const std::vector<io::FrameId>& frames, Protocol p
   return out;
 }
 
-std::vector<int> validationGroups(const std::vector<io::FrameId>& frames, LabelKind label, int folds) {
+std::vector<int> validationGroups(const std::vector<frames::FrameId>& frames, LabelKind label, int folds) {
   if (folds < 2) throw std::invalid_argument("validationGroups: at least two folds");
   std::vector<int> g;
   g.reserve(frames.size());

@@ -2,12 +2,12 @@
 
 #include <limits>
 
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/rgbd_frame.h"
 
 namespace kdes {
 
 CovarianceDescriptorResult computeCovarianceDescriptorDetailed(
-    const io::RGBDFrame& frame, const CovarianceFeatureSet& set,
+    const frames::RGBDFrame& frame, const CovarianceFeatureSet& set,
     const CovarianceDescriptorOptions& options) {
   CovarianceDescriptorResult res;
   const int d = set.dimension();
@@ -36,7 +36,7 @@ CovarianceDescriptorResult computeCovarianceDescriptorDetailed(
   return res;
 }
 
-Eigen::VectorXf computeCovarianceDescriptor(const io::RGBDFrame& frame, const std::string& codes,
+Eigen::VectorXf computeCovarianceDescriptor(const frames::RGBDFrame& frame, const std::string& codes,
                                             const CovarianceDescriptorOptions& options,
                                             std::string* failure_reason) {
   CovarianceDescriptorResult r =

@@ -13,7 +13,7 @@
 #include <stdexcept>
 
 #include "kdes/geometry/back_projection.h"
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/rgbd_frame.h"
 
 namespace kdes {
 namespace {
@@ -170,7 +170,7 @@ Workspace& workspace() {
 }  // namespace
 
 CovariancePointFeatureInfo computeCovariancePointFeatures(
-    const io::RGBDFrame& frame, const CovarianceFeatureSet& set,
+    const frames::RGBDFrame& frame, const CovarianceFeatureSet& set,
     pcl::PointCloud<CovariancePointFeatures>& out, const CovariancePointFeatureOptions& options,
     const geometry::Intrinsics& intrinsics) {
   CovariancePointFeatureInfo info;

@@ -3,7 +3,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/rgbd_frame.h"
 
 namespace kdes::geometry {
 
@@ -54,7 +54,7 @@ void backProject(const cv::Mat& depth, const cv::Point& top_left, const Intrinsi
   }
 }
 
-void backProject(const io::RGBDFrame& frame, const Intrinsics& intrinsics, pcl::PointCloud<pcl::PointXYZRGB>& cloud,
+void backProject(const frames::RGBDFrame& frame, const Intrinsics& intrinsics, pcl::PointCloud<pcl::PointXYZRGB>& cloud,
                  const BackProjectionOptions& options) {
   backProject(frame.depth, frame.top_left, intrinsics, cloud, frame.color, frame.mask, options);
 }

@@ -6,7 +6,7 @@
 
 namespace kdes::geometry {
 
-io::RGBDFrame frameFromCloud(const pcl::PointCloud<pcl::PointXYZRGB>& cloud, const Intrinsics& K) {
+frames::RGBDFrame frameFromCloud(const pcl::PointCloud<pcl::PointXYZRGB>& cloud, const Intrinsics& K) {
   struct Px {
     int u, v;
     float z;
@@ -24,7 +24,7 @@ io::RGBDFrame frameFromCloud(const pcl::PointCloud<pcl::PointXYZRGB>& cloud, con
     u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
   }
   if (px.empty()) throw std::invalid_argument("frameFromCloud: no finite point in front of the camera");
-  io::RGBDFrame f;
+  frames::RGBDFrame f;
   const int W = u1 - u0 + 1, H = v1 - v0 + 1;
   if (static_cast<long>(W) * H > 16L * 1024 * 1024)
     throw std::invalid_argument("frameFromCloud: the cloud projects to a " + std::to_string(W) + "x" + std::to_string(H) +

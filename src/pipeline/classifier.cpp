@@ -9,7 +9,7 @@
 #include <stdexcept>
 
 #include "kdes/core/sampling.h"
-#include "kdes/io/dataset.h"
+#include "kdes/frames/dataset.h"
 #include "kdes/io/json_fields.h"
 #include "kdes/learning/serialization.h"
 #include "kdes/pooling/emk.h"
@@ -244,14 +244,14 @@ void ObjectClassifier::fitFrames(const FeatureSet& X, const std::vector<int>* co
 void ObjectClassifier::fitLateFusion(const FeatureSet& X, const std::vector<std::string>& labels,
                                      const std::vector<int>& groups) {
   classes_ = labels;
-  std::sort(classes_.begin(), classes_.end(), io::naturalLess);
+  std::sort(classes_.begin(), classes_.end(), frames::naturalLess);
   classes_.erase(std::unique(classes_.begin(), classes_.end()), classes_.end());
   if (classes_.size() < 2) throw std::invalid_argument("classifier: training needs at least two classes");
   const int n = static_cast<int>(labels.size());
   const auto k = static_cast<Eigen::Index>(classes_.size());
   const std::size_t m = descriptors_.size();
   auto classIndex = [&](const std::string& c) {
-    return static_cast<Eigen::Index>(std::lower_bound(classes_.begin(), classes_.end(), c, io::naturalLess) - classes_.begin());
+    return static_cast<Eigen::Index>(std::lower_bound(classes_.begin(), classes_.end(), c, frames::naturalLess) - classes_.begin());
   };
   std::vector<Eigen::Index> y(n);
   for (int i = 0; i < n; ++i) y[i] = classIndex(labels[i]);
@@ -450,12 +450,12 @@ void ObjectClassifier::useDescriptors(const std::vector<std::string>& descriptor
 
 void ObjectClassifier::setClasses(const std::vector<std::string>& labels, std::vector<int>& y) {
   classes_ = labels;
-  std::sort(classes_.begin(), classes_.end(), io::naturalLess);
+  std::sort(classes_.begin(), classes_.end(), frames::naturalLess);
   classes_.erase(std::unique(classes_.begin(), classes_.end()), classes_.end());
   if (classes_.size() < 2) throw std::invalid_argument("classifier: training needs at least two classes");
   y.clear();
   for (const auto& l : labels)
-    y.push_back(static_cast<int>(std::lower_bound(classes_.begin(), classes_.end(), l, io::naturalLess) - classes_.begin()));
+    y.push_back(static_cast<int>(std::lower_bound(classes_.begin(), classes_.end(), l, frames::naturalLess) - classes_.begin()));
 }
 
 void ObjectClassifier::fitLinear(const Eigen::MatrixXf& D, const std::vector<Eigen::Index>* columns,

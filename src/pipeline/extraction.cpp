@@ -159,7 +159,7 @@ std::vector<std::string> removeStaleExports(const std::string& output_dir) {
   return removed;
 }
 
-ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn& features,
+ExtractionSummary runExtraction(const frames::Dataset& dataset, const FrameFeatureFn& features,
                                 const ExtractionOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   auto log = opt.log ? opt.log : [](const std::string& s) { std::cerr << s << "\n"; };
@@ -263,7 +263,7 @@ ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn
     for (long k = 0; k < static_cast<long>(n); ++k) {
       const auto& entry = dataset.entries()[todo[start + k]];
       try {
-        const io::RGBDFrame frame = io::loadFrame(entry.paths);
+        const frames::RGBDFrame frame = frames::loadFrame(entry.paths);
         results[k] = features(frame);
         if (results[k].empty()) errors[k] = entry.paths.depth + ": no features computed";
       } catch (const std::exception& e) {
@@ -364,10 +364,10 @@ ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn
     if (selected.count(index.frames[static_cast<std::size_t>(k)].name())) order.push_back(k);
   std::vector<long> final_row(index.frames.size(), -1);  // -1: a duplicate or not selected, dropped
   for (std::size_t k = 0; k < order.size(); ++k) final_row[static_cast<std::size_t>(order[k])] = static_cast<long>(k);
-  const std::vector<io::FrameId> unsorted = index.frames;  // the parts' frames, in part order
+  const std::vector<frames::FrameId> unsorted = index.frames;  // the parts' frames, in part order
   {
-    std::vector<io::FrameId> kept;
-    for (const io::FrameId& id : index.frames)
+    std::vector<frames::FrameId> kept;
+    for (const frames::FrameId& id : index.frames)
       if (selected.count(id.name())) kept.push_back(id);
     index.frames = std::move(kept);
   }

@@ -140,7 +140,7 @@ LocalExtractor::~LocalExtractor() = default;
 LocalExtractor::LocalExtractor(LocalExtractor&&) noexcept = default;
 LocalExtractor& LocalExtractor::operator=(LocalExtractor&&) noexcept = default;
 
-FrameDescriptors LocalExtractor::extract(const io::RGBDFrame& frame) const {
+FrameDescriptors LocalExtractor::extract(const frames::RGBDFrame& frame) const {
   FrameDescriptors out;
   const std::string who = frame.id.name();
   auto needColor = [&](DescriptorType t) {
@@ -181,7 +181,7 @@ FrameDescriptors LocalExtractor::extract(const io::RGBDFrame& frame) const {
 }
 
 std::string adaptCovarianceToDataset(PipelineConfig& config, const std::vector<DescriptorType>& types,
-                                     const io::Dataset& dataset) {
+                                     const frames::Dataset& dataset) {
   if (!has(types, DescriptorType::Covariance) || dataset.empty()) return "";
   if (config.covariance.features != CovarianceParams().features) return "";
   for (const auto& e : dataset.entries()) {
@@ -195,7 +195,7 @@ std::string adaptCovarianceToDataset(PipelineConfig& config, const std::vector<D
          " (set covariance.features in --config to choose another)";
 }
 
-Codebooks learnCodebooks(const io::Dataset& dataset, const LocalExtractor& extractor, const CodebookOptions& opt) {
+Codebooks learnCodebooks(const frames::Dataset& dataset, const LocalExtractor& extractor, const CodebookOptions& opt) {
   const PipelineConfig& cfg = extractor.config();
   auto log = opt.log ? opt.log : [](const std::string&) {};
   std::vector<DescriptorType> pooled;
@@ -218,7 +218,7 @@ Codebooks learnCodebooks(const io::Dataset& dataset, const LocalExtractor& extra
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (long j = 0; j < static_cast<long>(chosen.size()); ++j) {
     try {
-      const io::RGBDFrame frame = dataset.load(static_cast<std::size_t>(chosen[j]));
+      const frames::RGBDFrame frame = dataset.load(static_cast<std::size_t>(chosen[j]));
       const FrameDescriptors d = extractor.extract(frame);
       for (DescriptorType t : pooled)
         samples[t][j] = pooling::sampleFrameDescriptors(d.local.at(t), cfg.codebook.samples_per_frame,
@@ -305,7 +305,7 @@ std::vector<DescriptorType> colorDescriptors(const std::vector<DescriptorType>& 
 }
 
 std::string missingColorReason(const std::vector<DescriptorType>& types, const PipelineConfig& config,
-                               const io::Dataset& dataset) {
+                               const frames::Dataset& dataset) {
   const std::vector<DescriptorType> need = colorDescriptors(types, config);
   if (need.empty() || dataset.empty()) return {};
   for (const auto& e : dataset.entries()) {
@@ -379,7 +379,7 @@ FeatureExtractor::FeatureExtractor(const PipelineConfig& config, const std::vect
       throw std::invalid_argument("FeatureExtractor: no codebook for " + descriptorName(t));
 }
 
-std::map<std::string, Eigen::VectorXf> FeatureExtractor::operator()(const io::RGBDFrame& frame) const {
+std::map<std::string, Eigen::VectorXf> FeatureExtractor::operator()(const frames::RGBDFrame& frame) const {
   const FrameDescriptors d = local_.extract(frame);
   std::map<std::string, Eigen::VectorXf> out;
   for (const auto& [t, local] : d.local) out[descriptorName(t)] = books_.at(t).pool(local);

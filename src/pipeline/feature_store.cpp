@@ -9,12 +9,12 @@
 #include <stdexcept>
 
 #include "kdes/io/atomic_file.h"
-#include "kdes/io/dataset.h"
+#include "kdes/frames/dataset.h"
 #include "kdes/io/model_archive.h"
 
 namespace kdes::pipeline {
 
-void FeatureStore::add(const io::FrameId& id, const std::map<std::string, Eigen::VectorXf>& feats) {
+void FeatureStore::add(const frames::FrameId& id, const std::map<std::string, Eigen::VectorXf>& feats) {
   if (frames.empty() && features.empty()) {
     for (const auto& [name, v] : feats) features[name] = Eigen::MatrixXf(v.size(), 0);
   }
@@ -46,7 +46,7 @@ std::vector<int> FeatureStore::sortedOrder() const {
   std::iota(order.begin(), order.end(), 0);
   auto less = [&](int a, int b) {
     const auto &x = frames[a], &y = frames[b];
-    if (x.category != y.category) return io::naturalLess(x.category, y.category);
+    if (x.category != y.category) return frames::naturalLess(x.category, y.category);
     return x < y;
   };
   std::stable_sort(order.begin(), order.end(), less);
@@ -58,7 +58,7 @@ std::vector<int> FeatureStore::sortedOrder() const {
 
 void FeatureStore::sortFrames() {
   const std::vector<int> keep = sortedOrder();
-  std::vector<io::FrameId> f;
+  std::vector<frames::FrameId> f;
   for (int i : keep) f.push_back(frames[i]);
   for (auto& [name, m] : features) {
     Eigen::MatrixXf s(m.rows(), static_cast<Eigen::Index>(keep.size()));
@@ -72,7 +72,7 @@ void FeatureStore::sortFrames() {
   std::vector<std::pair<std::string, std::string>> fails;
   for (std::size_t i = 0; i < failed_frames.size(); ++i)
     if (!described.count(failed_frames[i])) fails.push_back({failed_frames[i], failure_reasons[i]});
-  std::stable_sort(fails.begin(), fails.end(), [](const auto& a, const auto& b) { return io::naturalLess(a.first, b.first); });
+  std::stable_sort(fails.begin(), fails.end(), [](const auto& a, const auto& b) { return frames::naturalLess(a.first, b.first); });
   fails.erase(std::unique(fails.begin(), fails.end(), [](const auto& a, const auto& b) { return a.first == b.first; }),
               fails.end());
   failed_frames.clear();
@@ -231,13 +231,13 @@ void FeatureStore::exportLibsvm(const std::string& path, const std::vector<std::
     if (!features.count(d)) throw std::invalid_argument("export: the store has no descriptor " + d);
   std::vector<std::string> classes;
   for (const auto& f : frames) classes.push_back(instance_labels ? f.instanceName() : f.category);
-  std::sort(classes.begin(), classes.end(), io::naturalLess);
+  std::sort(classes.begin(), classes.end(), frames::naturalLess);
   classes.erase(std::unique(classes.begin(), classes.end()), classes.end());
   std::ostringstream out, cls;
   out.precision(9);
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const std::string label = instance_labels ? frames[i].instanceName() : frames[i].category;
-    out << (std::lower_bound(classes.begin(), classes.end(), label, io::naturalLess) - classes.begin()) + 1;
+    out << (std::lower_bound(classes.begin(), classes.end(), label, frames::naturalLess) - classes.begin()) + 1;
     long offset = 0;
     for (const auto& d : descriptors) {
       const Eigen::MatrixXf& m = features.at(d);

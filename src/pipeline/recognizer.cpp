@@ -34,7 +34,7 @@ std::vector<Prediction> Recognizer::predictFeatures(const FeatureSet& X) const {
   return out;
 }
 
-Prediction Recognizer::predict(const io::RGBDFrame& frame) const {
+Prediction Recognizer::predict(const frames::RGBDFrame& frame) const {
   FeatureSet X;
   for (const auto& [name, v] : extractor_(frame)) X[name] = v;
   return predictFeatures(X).front();

@@ -241,7 +241,7 @@ GeneratorReport writeDataset(const std::string& root, const GeneratorOptions& op
       pose.elevation_deg = video.elevation_deg;
       pose.turntable_deg = turntableAngle(job.frame, options.frames_per_revolution, job.video_index);
       const auto seed = frameNoiseSeed(options.seed, catalogue_index[job.object], video.video, job.frame);
-      io::RGBDFrame f = renderFrame(spec, pose, seed, options.render);
+      frames::RGBDFrame f = renderFrame(spec, pose, seed, options.render);
       const fs::path dir = base / spec.category / spec.instanceName();
       const std::string stem =
           spec.instanceName() + "_" + std::to_string(video.video) + "_" + std::to_string(job.frame);

@@ -531,7 +531,7 @@ Eigen::Isometry3d worldToCamera(const ObjectSpec& spec, const CameraPose& pose) 
   return T;
 }
 
-io::RGBDFrame renderFrame(const ObjectSpec& spec, const CameraPose& pose, std::uint64_t noise_seed,
+frames::RGBDFrame renderFrame(const ObjectSpec& spec, const CameraPose& pose, std::uint64_t noise_seed,
                           const RenderOptions& opt) {
   validate(spec, pose, opt);
   const geometry::Intrinsics& K = opt.intrinsics;
@@ -642,7 +642,7 @@ io::RGBDFrame renderFrame(const ObjectSpec& spec, const CameraPose& pose, std::u
   const int CW = cx1 - cx0 + 1, CH = cy1 - cy0 + 1;
 
   // Pass 2: Kinect-like depth readings inside the crop.
-  io::RGBDFrame f;
+  frames::RGBDFrame f;
   f.id.category = spec.category;
   f.id.instance = spec.instance;
   f.color = color(cv::Rect(cx0, cy0, CW, CH)).clone();

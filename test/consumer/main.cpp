@@ -1,13 +1,13 @@
 // Uses the installed library: parses a frame name and back-projects a tiny depth crop.
 #include <kdes/geometry/back_projection.h>
-#include <kdes/io/frame_id.h>
+#include <kdes/frames/frame_id.h>
 #include <kdes/version.h>
 
 #include <iostream>
 #include <type_traits>
 
 int main() {
-  const auto id = kdes::io::parseFrameId("coffee_mug_1_2_33");
+  const auto id = kdes::frames::parseFrameId("coffee_mug_1_2_33");
   if (!id) return 1;
   cv::Mat depth(2, 2, CV_16UC1, cv::Scalar(1000));
   pcl::PointCloud<pcl::PointXYZRGB> cloud;

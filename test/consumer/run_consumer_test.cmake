@@ -19,7 +19,7 @@ function(run)
 endfunction()
 
 run(${CMAKE_COMMAND} --install ${KDES_BINARY_DIR} --prefix ${prefix})
-foreach(f include/kdes/io/rgbd_frame.h include/kdes/version.h lib/cmake/kdes/kdesConfig.cmake
+foreach(f include/kdes/frames/rgbd_frame.h include/kdes/version.h lib/cmake/kdes/kdesConfig.cmake
           lib/cmake/kdes/kdesConfigVersion.cmake lib/cmake/kdes/kdesPublicDependencies.cmake
           lib/pkgconfig/kdes.pc bin/kdes_info bin/kdes_extract)
   if(NOT EXISTS ${prefix}/${f})

@@ -5,7 +5,7 @@
 #include "kdes/eval/protocols.h"
 
 using namespace kdes::eval;
-using kdes::io::FrameId;
+using kdes::frames::FrameId;
 
 namespace {
 

@@ -31,7 +31,7 @@ pipeline::FeatureStore makeStore() {
           Eigen::VectorXf spin(8), size(12);
           for (int r = 0; r < 8; ++r) spin(r) = (r % 4 == static_cast<int>(c) ? 0.35f : 0.f) + uni(rng);
           for (int r = 0; r < 12; ++r) size(r) = uni(rng);
-          s.add(io::FrameId{cats[c], i, v, f}, {{"spin", spin}, {"size", size}});
+          s.add(frames::FrameId{cats[c], i, v, f}, {{"spin", spin}, {"size", size}});
         }
   s.addFailure("apple_1_1_9", "apple_1_1_9_depthcrop.png: truncated");
   s.addFailure("cup_2_4_7", "cup_2_4_7_depthcrop.png: no depth");

@@ -17,7 +17,7 @@
 #include "kdes/features/size_kdes.h"
 #include "kdes/features/spin_kdes.h"
 #include "kdes/geometry/back_projection.h"
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/rgbd_frame.h"
 #include "test_utils.h"
 
 namespace {
@@ -70,7 +70,7 @@ Cloud::Ptr referenceCloud(const std::string& frame, const std::string& data = "r
   const std::string inst = frame.substr(0, frame.rfind('_', frame.rfind('_') - 1));
   const std::string cat = inst.substr(0, inst.rfind('_'));
   const fs::path dir = kdes::test::sharedData(data) / cat / inst;
-  const auto f = kdes::io::loadFrame(kdes::io::FramePaths::forCrop(dir.string(), stem));
+  const auto f = kdes::frames::loadFrame(kdes::frames::FramePaths::forCrop(dir.string(), stem));
   // _loc.txt holds (x, y) 1-based; the reference uses y as the column offset and x as the row one.
   const cv::Point swapped(f.top_left.y + 1, f.top_left.x + 1);
   Cloud::Ptr c(new Cloud);

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "kdes/features/covariance_descriptor.h"
-#include "kdes/io/dataset.h"
+#include "kdes/frames/dataset.h"
 #include "kdes/synth/generator.h"
 #include "kdes/synth/render.h"
 #include "test_utils.h"
@@ -113,11 +113,11 @@ TEST(CovarianceScale, SameObjectAtDifferentDistancesIsCloserThanOtherObjects) {
 TEST(CovarianceScale, DISABLED_RealInstanceNearestNeighbourByUnits) {
   const auto root = kdes::test::sharedData("rgbd-object-sample");
   KDES_REQUIRE_PATH(root);
-  kdes::io::DatasetFilter f;
+  kdes::frames::DatasetFilter f;
   f.instances = {"apple_1", "apple_3", "apple_5", "ball_1"};
   f.subsample = 5;
-  const auto ds = kdes::io::Dataset::scan(root.string()).filtered(f);
-  std::vector<kdes::io::RGBDFrame> frames;
+  const auto ds = kdes::frames::Dataset::scan(root.string()).filtered(f);
+  std::vector<kdes::frames::RGBDFrame> frames;
   for (std::size_t i = 0; i < ds.size(); ++i) frames.push_back(ds.load(i));
   for (const char* codes : {"PCN", "PNKk", "PCIMIDNKk"})
     for (auto units : {kdes::CovarianceFeatureUnits::Metric, kdes::CovarianceFeatureUnits::Raw}) {

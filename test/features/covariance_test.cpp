@@ -18,8 +18,8 @@
 #include "covariance_test_frames.h"
 #include "kdes/features/covariance_descriptor.h"
 #include "kdes/features/covariance_estimation.h"
-#include "kdes/io/dataset.h"
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/dataset.h"
+#include "kdes/frames/rgbd_frame.h"
 #include "test_utils.h"
 
 namespace {
@@ -81,7 +81,7 @@ Eigen::MatrixXd expSym(const Eigen::MatrixXd& s) {
 }
 
 // "x=120 y=120 ..." : how many sampled points have each feature finite (failure messages).
-std::string finiteCounts(const kdes::io::RGBDFrame& frame, const std::string& codes) {
+std::string finiteCounts(const kdes::frames::RGBDFrame& frame, const std::string& codes) {
   pcl::PointCloud<kdes::CovariancePointFeatures> pts;
   kdes::computeCovariancePointFeatures(frame, CovarianceFeatureSet::parse(codes), pts);
   std::string counts;
@@ -374,7 +374,7 @@ TEST(CovarianceFeatures, PrincipalCurvaturesOfSpheresOfKnownRadius) {
 // sign, the rest are equal.
 TEST(CovarianceFeatures, ImageRotationBy180DegreesFlipsOnlyTheOddFeaturesBlocks) {
   const auto frame = kdes::test::sphereFrame(131, 0.05, {0.012, -0.008, 0.62});
-  kdes::io::RGBDFrame rot = frame;  // fresh images below (a copy shares the pixels)
+  kdes::frames::RGBDFrame rot = frame;  // fresh images below (a copy shares the pixels)
   rot.color = cv::Mat();
   rot.depth = cv::Mat();
   rot.mask = cv::Mat();
@@ -540,15 +540,15 @@ TEST(CovarianceEstimation, SignaturesAreWritableToPcd) {
 TEST(CovarianceRealFrames, EverySampledFrameGivesAFiniteDescriptor) {
   const auto root = kdes::test::sharedData("rgbd-object-sample");
   KDES_REQUIRE_PATH(root);
-  const auto ds = kdes::io::Dataset::scan(root.string());
+  const auto ds = kdes::frames::Dataset::scan(root.string());
   // Every 10th frame of each video, plus every frame of the small instances (<= 3 frames).
   std::map<std::string, int> per_instance;
   for (const auto& e : ds.entries()) ++per_instance[e.id.instanceName()];
-  kdes::io::DatasetFilter every10;
+  kdes::frames::DatasetFilter every10;
   every10.subsample = 10;
   const auto sub = ds.filtered(every10);
   std::set<std::string> stems;
-  std::vector<kdes::io::DatasetEntry> entries;
+  std::vector<kdes::frames::DatasetEntry> entries;
   for (const auto& e : sub.entries()) entries.push_back(e);
   for (const auto& e : ds.entries())
     if (per_instance[e.id.instanceName()] <= 3) entries.push_back(e);
@@ -558,7 +558,7 @@ TEST(CovarianceRealFrames, EverySampledFrameGivesAFiniteDescriptor) {
   for (const std::string& depth_path : stems) {
     const auto it = std::find_if(entries.begin(), entries.end(),
                                  [&](const auto& e) { return e.paths.depth == depth_path; });
-    const auto frame = kdes::io::loadFrame(it->paths);
+    const auto frame = kdes::frames::loadFrame(it->paths);
     for (const char* codes : {"PCN", "PCIMIDNKk"}) {
       const auto r =
           kdes::computeCovarianceDescriptorDetailed(frame, CovarianceFeatureSet::parse(codes));
@@ -574,7 +574,7 @@ TEST(CovarianceRealFrames, EverySampledFrameGivesAFiniteDescriptor) {
 TEST(CovarianceRealFrames, DepthOnlySampleGivesFiniteGeometricDescriptors) {
   const auto root = kdes::test::sharedData("rgbd-object-depthonly-sample");
   KDES_REQUIRE_PATH(root);
-  const auto ds = kdes::io::Dataset::scan(root.string());
+  const auto ds = kdes::frames::Dataset::scan(root.string());
   ASSERT_GT(ds.size(), 100u);
   for (std::size_t i = 0; i < ds.size(); ++i) {
     const auto frame = ds.load(i);

@@ -8,7 +8,7 @@
 #include <cstdint>
 
 #include "kdes/geometry/intrinsics.h"
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/rgbd_frame.h"
 
 namespace kdes::test {
 
@@ -17,8 +17,8 @@ inline cv::Point centredTopLeft(int size, const geometry::Intrinsics& K = geomet
 }
 
 /// Fronto-parallel plane at depth_mm, uniform colour, mask = a centred square of side `side`.
-inline io::RGBDFrame flatFrame(int size, int side, int depth_mm, cv::Vec3b bgr) {
-  io::RGBDFrame f;
+inline frames::RGBDFrame flatFrame(int size, int side, int depth_mm, cv::Vec3b bgr) {
+  frames::RGBDFrame f;
   f.depth = cv::Mat(size, size, CV_16UC1, cv::Scalar(depth_mm));
   f.color = cv::Mat(size, size, CV_8UC3, cv::Scalar(bgr[0], bgr[1], bgr[2]));
   f.mask = cv::Mat::zeros(size, size, CV_8UC1);
@@ -32,9 +32,9 @@ inline io::RGBDFrame flatFrame(int size, int side, int depth_mm, cv::Vec3b bgr) 
 /// Sphere of radius R (m) centred at c (camera frame, m) in a size x size centred crop;
 /// depth rounded to mm; colour a smooth pattern of the 3D surface point (textured, so
 /// image features vary); mask = sphere pixels; background depth 0 (no table).
-inline io::RGBDFrame sphereFrame(int size, double R, const cv::Vec3d& c, bool textured = true,
+inline frames::RGBDFrame sphereFrame(int size, double R, const cv::Vec3d& c, bool textured = true,
                                  const geometry::Intrinsics& K = geometry::Intrinsics()) {
-  io::RGBDFrame f;
+  frames::RGBDFrame f;
   f.depth = cv::Mat::zeros(size, size, CV_16UC1);
   f.color = cv::Mat(size, size, CV_8UC3, cv::Scalar(40, 40, 40));
   f.mask = cv::Mat::zeros(size, size, CV_8UC1);

@@ -3,12 +3,12 @@
 #include <stdexcept>
 #include <string>
 
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/rgbd_frame.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
-    (void)kdes::io::parseLocation(text, "fuzz_loc.txt");
+    (void)kdes::frames::parseLocation(text, "fuzz_loc.txt");
   } catch (const std::exception&) {
   }
   return 0;

@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "kdes/geometry/back_projection.h"
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/rgbd_frame.h"
 #include "test_utils.h"
 
 namespace fs = std::filesystem;
@@ -96,11 +96,11 @@ TEST(BackProjection, AgreesWithTheDatasetsOwnPointClouds) {
   KDES_REQUIRE_PATH(crops);
   int files = 0;
   for (const char* stem : {"ball_1_1_1", "cap_1_1_1", "cell_phone_1_1_1", "cereal_box_1_1_1"}) {
-    const auto id = *kdes::io::parseFrameId(stem);
+    const auto id = *kdes::frames::parseFrameId(stem);
     const fs::path pcd = pcds / id.category / id.instanceName() / (std::string(stem) + ".pcd");
     if (!fs::exists(pcd)) continue;
-    const auto frame = kdes::io::loadFrame(
-        kdes::io::FramePaths::forCrop((crops / id.category / id.instanceName()).string(), stem));
+    const auto frame = kdes::frames::loadFrame(
+        kdes::frames::FramePaths::forCrop((crops / id.category / id.instanceName()).string(), stem));
     pcl::PointCloud<pcl::PointXYZRGB> cloud;
     backProject(frame, Intrinsics(), cloud);
     const auto pts = readDatasetPcd(pcd);

@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/rgbd_frame.h"
 #include "test_utils.h"
 
 namespace kdes::test {
@@ -51,10 +51,10 @@ inline GoldenDescriptor readGolden(const std::string& frame, const std::string& 
   return g;
 }
 
-inline kdes::io::RGBDFrame loadGoldenFrame(const nlohmann::json& entry) {
+inline kdes::frames::RGBDFrame loadGoldenFrame(const nlohmann::json& entry) {
   const std::string input_dir = entry["input_dir"];  // "shared/data/..."
   const auto dir = sharedDir() / std::filesystem::path(input_dir).lexically_relative("shared");
-  return kdes::io::loadFrame(kdes::io::FramePaths::forCrop(dir.string(), entry["frame"]));
+  return kdes::frames::loadFrame(kdes::frames::FramePaths::forCrop(dir.string(), entry["frame"]));
 }
 
 }  // namespace kdes::test

@@ -37,7 +37,7 @@ void expectSameGrid(const LocalDescriptors& d, const kdes::test::GoldenDescripto
   }
 }
 
-const nlohmann::json& frames() {
+const nlohmann::json& goldenFrames() {
   static const nlohmann::json j = kdes::test::readJson(goldenDir() / "index.json");
   return j["frames"];
 }
@@ -49,9 +49,9 @@ Eigen::MatrixXd referenceE(const std::string& name, Eigen::Index rows, Eigen::In
 template <typename Kdes>
 Agreement compareAll(const Kdes& kdes, const std::string& suffix) {
   Agreement a;
-  for (const auto& entry : frames()) {
+  for (const auto& entry : goldenFrames()) {
     const std::string frame = entry["frame"];
-    const io::RGBDFrame f = kdes::test::loadGoldenFrame(entry);
+    const frames::RGBDFrame f = kdes::test::loadGoldenFrame(entry);
     for (const std::string kind : {"depth", "rgb"}) {
       const auto g = kdes::test::readGolden(frame, kind + "_" + suffix);
       const LocalDescriptors d = kdes.compute(kind == "depth" ? f.depth : f.color, cv::Mat());
@@ -68,8 +68,8 @@ Agreement compareAll(const Kdes& kdes, const std::string& suffix) {
 
 TEST(GoldenGradient, RawKernelMapsEqualReference) {
   KDES_REQUIRE_PATH(goldenDir() / "index.json");
-  const io::RGBDFrame f = kdes::test::loadGoldenFrame(frames()[0]);
-  ASSERT_EQ(std::string(frames()[0]["frame"]), "apple_1_1_1");
+  const frames::RGBDFrame f = kdes::test::loadGoldenFrame(goldenFrames()[0]);
+  ASSERT_EQ(std::string(goldenFrames()[0]["frame"]), "apple_1_1_1");
   const GradientKDES g;
   for (const std::string kind : {"depth", "rgb"}) {
     const Eigen::MatrixXd ref = kdes::test::readColumnMajor<double>(
@@ -115,8 +115,8 @@ TEST(GoldenGradient, LearnedProjectionSpansTheReferenceSubspace) {
   EXPECT_LT(proj200, std::sqrt(2.0 * (200 - m)) + 1e-6);  // only the tie group at the cut may differ
   // Gram matrices of the patch descriptors of each frame, through the unambiguous prefix.
   double worst = 0;
-  for (const auto& entry : frames()) {
-    const io::RGBDFrame f = kdes::test::loadGoldenFrame(entry);
+  for (const auto& entry : goldenFrames()) {
+    const frames::RGBDFrame f = kdes::test::loadGoldenFrame(entry);
     for (const std::string kind : {"depth", "rgb"}) {
       const auto ref = kdes::test::readGolden(entry["frame"], kind + "_gradkdes");
       const LocalDescriptors d = g.compute(kind == "depth" ? f.depth : f.color, cv::Mat());
@@ -157,8 +157,8 @@ TEST(GoldenLBP, LearnedProjectionAgreesOnCompleteEigenvalueClusters) {
   std::cout << "LBP subspace: ||P_ours - P_ref||_F first " << m << " rows = " << proj << "\n";
   EXPECT_LT(proj, 1e-6);
   double worst = 0;
-  for (const auto& entry : frames()) {
-    const io::RGBDFrame f = kdes::test::loadGoldenFrame(entry);
+  for (const auto& entry : goldenFrames()) {
+    const frames::RGBDFrame f = kdes::test::loadGoldenFrame(entry);
     for (const std::string kind : {"depth", "rgb"}) {
       const auto ref = kdes::test::readGolden(entry["frame"], kind + "_lbpkdes");
       const LocalDescriptors d = l.compute(kind == "depth" ? f.depth : f.color, cv::Mat());

@@ -12,7 +12,7 @@
 #include "kdes/image/color_kdes.h"
 #include "kdes/image/gradient_kdes.h"
 #include "kdes/image/lbp_kdes.h"
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/rgbd_frame.h"
 #include "test_utils.h"
 
 using namespace kdes;
@@ -437,7 +437,7 @@ TEST(ImageKDES, RealFramesIncludingMissingDepth) {
     if (name.size() < suffix.size() || name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) continue;
     if (++scanned > 60) break;
     const std::string stem = name.substr(0, name.size() - suffix.size());
-    const io::RGBDFrame f = io::loadFrame(io::FramePaths::forCrop(dir.string(), stem));
+    const frames::RGBDFrame f = frames::loadFrame(frames::FramePaths::forCrop(dir.string(), stem));
     stems.push_back({static_cast<double>(cv::countNonZero(f.depth == 0)) / f.depth.total(), stem});
   }
   ASSERT_FALSE(stems.empty());
@@ -446,7 +446,7 @@ TEST(ImageKDES, RealFramesIncludingMissingDepth) {
   const LBPKDES l;
   const ColorKDES c;
   for (std::size_t i = 0; i < std::min<std::size_t>(3, stems.size()); ++i) {
-    const io::RGBDFrame f = io::loadFrame(io::FramePaths::forCrop(dir.string(), stems[i].second));
+    const frames::RGBDFrame f = frames::loadFrame(frames::FramePaths::forCrop(dir.string(), stems[i].second));
     SCOPED_TRACE(stems[i].second + " missing depth fraction " + std::to_string(stems[i].first));
     for (const LocalDescriptors& d : {g.compute(f.depth, f.mask), l.compute(f.depth), g.compute(f.color), l.compute(f.color),
                                       c.compute(f.color, f.mask)}) {

@@ -33,7 +33,7 @@ struct BadFrame {
   std::string frame;  ///< frame name (box_1_1_<n>)
   std::string what;   ///< the defect
   std::string file;   ///< the file the message must name
-  bool loadable;      ///< io::loadFrame succeeds (only the features can fail)
+  bool loadable;      ///< frames::loadFrame succeeds (only the features can fail)
 };
 
 class BadInputTest : public ::testing::Test {

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "kdes/eval/evaluation.h"
-#include "kdes/io/dataset.h"
+#include "kdes/frames/dataset.h"
 #include "kdes/pipeline/config.h"
 #include "kdes/pipeline/descriptor_set.h"
 #include "kdes/pipeline/extraction.h"
@@ -46,10 +46,10 @@ class RealSample : public ::testing::Test {
   static void SetUpTestSuite() {
     const fs::path root = test::sharedData("rgbd-object-sample");
     if (!fs::exists(root)) return;
-    io::DatasetFilter filter;
+    frames::DatasetFilter filter;
     filter.instances = {"apple_1", "apple_3", "apple_5", "ball_1"};
     filter.subsample = 10;
-    const io::Dataset ds = io::Dataset::scan(root.string()).filtered(filter);
+    const frames::Dataset ds = frames::Dataset::scan(root.string()).filtered(filter);
 
     pipeline::PipelineConfig config;
     config.codebook.words = 200;
@@ -67,7 +67,7 @@ class RealSample : public ::testing::Test {
     eo.threads = 2;
     eo.config = {{"descriptors", kDepth}, {"config", pipeline::toJson(config)}};
     eo.log = [](const std::string&) {};
-    const auto sum = pipeline::runExtraction(ds, [&](const io::RGBDFrame& f) { return fx(f); }, eo);
+    const auto sum = pipeline::runExtraction(ds, [&](const frames::RGBDFrame& f) { return fx(f); }, eo);
     frames_ = static_cast<int>(ds.size());
     failed_ = sum.failed_total;
     store_ = new pipeline::FeatureStore(pipeline::FeatureStore::load(sum.store_path));

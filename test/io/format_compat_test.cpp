@@ -14,7 +14,7 @@
 
 #include "kdes/io/archive_reader.h"
 #include "kdes/io/model_archive.h"
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/rgbd_frame.h"
 #include "kdes/pipeline/feature_store.h"
 #include "kdes/pipeline/recognizer.h"
 #include "test_utils.h"
@@ -118,7 +118,7 @@ TEST(ArchiveFormat, Version1FilesLoadVerifyAndPredictAsTheyDid) {
   EXPECT_EQ(rootVersion(tmp.path() / "m2.h5"), 2);
   const auto rec2 = kdes::pipeline::Recognizer::load((tmp.path() / "m2.h5").string());
   for (const auto& p : expected.at("predictions")) {
-    const auto frame = kdes::io::loadFrame(kdes::io::FramePaths::forCrop(
+    const auto frame = kdes::frames::loadFrame(kdes::frames::FramePaths::forCrop(
         (kdes::test::sourceDir() / p.at("dir").get<std::string>()).string(), p.at("stem").get<std::string>()));
     const auto got = rec.predict(frame);
     EXPECT_EQ(rec2.predict(frame).scores, got.scores) << p.at("stem");

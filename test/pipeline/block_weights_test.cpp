@@ -221,7 +221,7 @@ TEST(BlockWeights, AutoNeverLooksAtTestFrames) {
     std::mt19937 rng(9);
     std::uniform_real_distribution<float> uni(0.f, 1.f);
     for (std::size_t j = 0; j < t.labels.size(); ++j) {
-      io::FrameId id;
+      frames::FrameId id;
       id.category = "obj";
       id.instance = std::stoi(t.labels[j].substr(4));
       id.video = t.videos[j];
@@ -349,7 +349,7 @@ TEST(LateFusion, ScoresAreTheWeightedScaledSumOfPerDescriptorClassifiers) {
 }
 
 TEST(ValidationGroups, CategoryFoldsAreByInstanceAndInstanceFoldsByVideo) {
-  std::vector<io::FrameId> f;
+  std::vector<frames::FrameId> f;
   for (int inst : {1, 3, 5, 7})
     for (int v : {1, 2}) f.push_back({"apple", inst, v, 1});
   f.push_back({"ball", 2, 1, 1});

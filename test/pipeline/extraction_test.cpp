@@ -38,7 +38,7 @@ void writeDataset(const fs::path& root, int n, bool with_bad = false) {
   }
 }
 
-std::map<std::string, Eigen::VectorXf> fakeFeatures(const kdes::io::RGBDFrame& f) {
+std::map<std::string, Eigen::VectorXf> fakeFeatures(const kdes::frames::RGBDFrame& f) {
   Eigen::VectorXf a(3), b(2);
   a << static_cast<float>(cv::mean(f.depth)[0]), static_cast<float>(f.depth.rows), static_cast<float>(f.id.video);
   b << static_cast<float>(f.id.frame), 1.f;
@@ -67,7 +67,7 @@ void expectSameStore(const FeatureStore& a, const FeatureStore& b) {
 TEST(Extraction, WritesAStoreInNaturalFrameOrder) {
   kdes::test::TempDir tmp;
   writeDataset(tmp.path() / "data", 4);
-  const auto ds = kdes::io::Dataset::scan((tmp.path() / "data").string());
+  const auto ds = kdes::frames::Dataset::scan((tmp.path() / "data").string());
   const auto sum = runExtraction(ds, fakeFeatures, options(tmp.path() / "out"));
   EXPECT_TRUE(sum.merged);
   EXPECT_EQ(sum.computed, 16);
@@ -83,7 +83,7 @@ TEST(Extraction, WritesAStoreInNaturalFrameOrder) {
 TEST(Extraction, ResumesAfterAnInterruptionWithAnIdenticalStore) {
   kdes::test::TempDir tmp;
   writeDataset(tmp.path() / "data", 5);
-  const auto ds = kdes::io::Dataset::scan((tmp.path() / "data").string());
+  const auto ds = kdes::frames::Dataset::scan((tmp.path() / "data").string());
   const auto full = FeatureStore::load(runExtraction(ds, fakeFeatures, options(tmp.path() / "a")).store_path);
 
   auto o = options(tmp.path() / "b");
@@ -96,7 +96,7 @@ TEST(Extraction, ResumesAfterAnInterruptionWithAnIdenticalStore) {
   // A leftover temporary of a killed write is cleaned up, not mistaken for a part.
   std::ofstream(tmp.path() / "b/parts/.part-0000009-0003.h5.tmp.abc123") << "garbage";
   o.after_part = nullptr;
-  auto counting = [&](const kdes::io::RGBDFrame& f) {
+  auto counting = [&](const kdes::frames::RGBDFrame& f) {
     ++calls;
     return fakeFeatures(f);
   };
@@ -111,7 +111,7 @@ TEST(Extraction, ResumesAfterAnInterruptionWithAnIdenticalStore) {
 TEST(Extraction, ShardsMergeToTheSameStoreAsOneRunAndThreadsDoNotMatter) {
   kdes::test::TempDir tmp;
   writeDataset(tmp.path() / "data", 5);
-  const auto ds = kdes::io::Dataset::scan((tmp.path() / "data").string());
+  const auto ds = kdes::frames::Dataset::scan((tmp.path() / "data").string());
   auto one = options(tmp.path() / "one");
   one.threads = 1;
   const auto single = FeatureStore::load(runExtraction(ds, fakeFeatures, one).store_path);
@@ -144,7 +144,7 @@ std::vector<std::string> hiddenFiles(const fs::path& dir) {
 TEST(Extraction, TwoShardsFinishingTogetherBothSeeEveryPartAndWriteOneStore) {
   kdes::test::TempDir tmp;
   writeDataset(tmp.path() / "data", 4);  // 16 frames: 8 per shard, parts of 3 + 3 + 2
-  const auto ds = kdes::io::Dataset::scan((tmp.path() / "data").string());
+  const auto ds = kdes::frames::Dataset::scan((tmp.path() / "data").string());
   auto one = options(tmp.path() / "one");
   one.threads = 1;
   const auto single = kdes::test::readFileBytes(runExtraction(ds, fakeFeatures, one).store_path);
@@ -195,7 +195,7 @@ TEST(Extraction, TwoShardsFinishingTogetherBothSeeEveryPartAndWriteOneStore) {
 TEST(Extraction, AStartingShardLeavesAnotherShardsPartTemporaryAlone) {
   kdes::test::TempDir tmp;
   writeDataset(tmp.path() / "data", 4);
-  const auto ds = kdes::io::Dataset::scan((tmp.path() / "data").string());
+  const auto ds = kdes::frames::Dataset::scan((tmp.path() / "data").string());
   auto o = options(tmp.path() / "out");
   o.shard_count = 2;
   fs::create_directories(tmp.path() / "out/parts");
@@ -217,7 +217,7 @@ TEST(Extraction, AStartingShardLeavesAnotherShardsPartTemporaryAlone) {
 TEST(Extraction, BadFramesAreSkippedAndReportedOrStopTheRun) {
   kdes::test::TempDir tmp;
   writeDataset(tmp.path() / "data", 4, /*with_bad=*/true);
-  const auto ds = kdes::io::Dataset::scan((tmp.path() / "data").string());
+  const auto ds = kdes::frames::Dataset::scan((tmp.path() / "data").string());
   std::vector<std::string> messages;
   auto o = options(tmp.path() / "skip");
   o.log = [&](const std::string& m) { messages.push_back(m); };
@@ -246,7 +246,7 @@ TEST(Extraction, BadFramesAreSkippedAndReportedOrStopTheRun) {
 TEST(Extraction, RefusesAFolderMadeWithAnotherConfiguration) {
   kdes::test::TempDir tmp;
   writeDataset(tmp.path() / "data", 2);
-  const auto ds = kdes::io::Dataset::scan((tmp.path() / "data").string());
+  const auto ds = kdes::frames::Dataset::scan((tmp.path() / "data").string());
   runExtraction(ds, fakeFeatures, options(tmp.path() / "out"));
   auto o = options(tmp.path() / "out");
   o.config = {{"descriptors", "other"}};
@@ -262,7 +262,7 @@ TEST(Extraction, UnwritableOutputIsAClearError) {
   // Root ignores permission bits, so the output path runs through a regular file.
   kdes::test::TempDir tmp;
   writeDataset(tmp.path() / "data", 1);
-  const auto ds = kdes::io::Dataset::scan((tmp.path() / "data").string());
+  const auto ds = kdes::frames::Dataset::scan((tmp.path() / "data").string());
   std::ofstream(tmp.path() / "file") << "x";
   try {
     runExtraction(ds, fakeFeatures, options(tmp.path() / "file" / "out"));
@@ -276,7 +276,7 @@ TEST(Extraction, CloudKeypointsSitAtThePackagesPositions) {
   // normalkdes_dense / sizekdes_dense store a keypoint at 1-based reference pixel + 0.5; kdes
   // passes the 0-based reference pixel + 0.5 to the pyramid (the EMK cell rule works on
   // position + 1), so every cloud descriptor's position is a grid reference pixel + 0.5.
-  kdes::io::RGBDFrame f;
+  kdes::frames::RGBDFrame f;
   const int W = 77, H = 61;
   f.depth = cv::Mat(H, W, CV_16UC1);
   for (int r = 0; r < H; ++r)
@@ -335,7 +335,7 @@ TEST(FeatureStore, ExportsLibsvmTextWithClassList) {
 TEST(Extraction, DepthOnlyDataGetsTheDepthOnlyCovarianceByDefault) {
   kdes::test::TempDir tmp("kdes_cov_default");
   writeDataset(tmp.path(), 2);  // depth crops only, no _crop.png
-  const kdes::io::Dataset ds = kdes::io::Dataset::scan(tmp.str());
+  const kdes::frames::Dataset ds = kdes::frames::Dataset::scan(tmp.str());
   ASSERT_EQ(ds.size(), 8u);
   const auto cov = parseDescriptorList("depth,covariance");
   // Default set on colourless frames: switched, with a notice naming both sets.
@@ -358,7 +358,7 @@ TEST(Extraction, DepthOnlyDataGetsTheDepthOnlyCovarianceByDefault) {
   EXPECT_EQ(e.covariance.features, "PN");
   // One frame with a colour image: the default (colour) set stays.
   cv::imwrite((tmp.path() / "apple/apple_1/apple_1_1_1_crop.png").string(), cv::Mat(11, 12, CV_8UC3, cv::Scalar(9, 90, 200)));
-  const kdes::io::Dataset ds2 = kdes::io::Dataset::scan(tmp.str());
+  const kdes::frames::Dataset ds2 = kdes::frames::Dataset::scan(tmp.str());
   PipelineConfig f;
   EXPECT_EQ(adaptCovarianceToDataset(f, cov, ds2), "");
   EXPECT_EQ(f.covariance.features, "PCIMIDNKk");

@@ -36,7 +36,7 @@ void writeDataset(const fs::path& root, int n) {
   fs::resize_file(bad, fs::file_size(bad) / 2);
 }
 
-std::map<std::string, Eigen::VectorXf> fakeFeatures(const kdes::io::RGBDFrame& f) {
+std::map<std::string, Eigen::VectorXf> fakeFeatures(const kdes::frames::RGBDFrame& f) {
   Eigen::VectorXf a(3), b(5);
   a << static_cast<float>(cv::mean(f.depth)[0]), static_cast<float>(f.depth.rows), static_cast<float>(f.id.video);
   for (int i = 0; i < 5; ++i) b(i) = static_cast<float>(f.id.frame * 100 + f.depth.cols * 10 + i) / 7.f;
@@ -91,7 +91,7 @@ void expectSameStore(const FeatureStore& a, const FeatureStore& b) {
 TEST(StreamedMerge, WritesTheStoreOfTheInMemoryMergeWithShardsDuplicatesAndFailures) {
   kdes::test::TempDir tmp("streamed_merge");
   writeDataset(tmp.path() / "data", 6);
-  const auto ds = kdes::io::Dataset::scan((tmp.path() / "data").string());
+  const auto ds = kdes::frames::Dataset::scan((tmp.path() / "data").string());
   const fs::path out = tmp.path() / "out";
   auto o = options(out);
   o.shard_count = 3;  // shard i holds frames i, i+3, ...: every part's rows are scattered
@@ -107,7 +107,7 @@ TEST(StreamedMerge, WritesTheStoreOfTheInMemoryMergeWithShardsDuplicatesAndFailu
     FeatureStore dup;
     dup.config = o.config;
     for (std::size_t k : {1, 3}) {
-      auto f = fakeFeatures(kdes::io::RGBDFrame{});
+      auto f = fakeFeatures(kdes::frames::RGBDFrame{});
       f["alpha"] = shard0.features.at("alpha").col(static_cast<Eigen::Index>(k)) * (name[5] == '0' ? -1.f : 3.f);
       f["beta"] = shard0.features.at("beta").col(static_cast<Eigen::Index>(k)) + Eigen::VectorXf::Constant(5, 0.5f);
       dup.add(shard0.frames[k], f);
@@ -139,7 +139,7 @@ TEST(StreamedMerge, WritesTheStoreOfTheInMemoryMergeWithShardsDuplicatesAndFailu
 TEST(StreamedMerge, AKilledMergesTemporaryIsRemovedAndThePreviousStoreReplaced) {
   kdes::test::TempDir tmp("streamed_merge");
   writeDataset(tmp.path() / "data", 3);
-  const auto ds = kdes::io::Dataset::scan((tmp.path() / "data").string());
+  const auto ds = kdes::frames::Dataset::scan((tmp.path() / "data").string());
   const fs::path out = tmp.path() / "out";
   const auto first = runExtraction(ds, fakeFeatures, options(out));
   ASSERT_TRUE(first.merged);

@@ -8,7 +8,7 @@
 #include <map>
 
 #include "kdes/geometry/back_projection.h"
-#include "kdes/io/dataset.h"
+#include "kdes/frames/dataset.h"
 #include "kdes/synth/generator.h"
 #include "test_utils.h"
 
@@ -45,7 +45,7 @@ std::map<std::string, std::string> tree(const fs::path& root) {
 
 // Elevation of the camera above the table: the angle between the optical axis and the
 // plane fitted (least squares) to the back-projected table pixels (outside the mask).
-double tableElevationDeg(const kdes::io::RGBDFrame& f) {
+double tableElevationDeg(const kdes::frames::RGBDFrame& f) {
   pcl::PointCloud<pcl::PointXYZRGB> cloud;
   kdes::geometry::backProject(f, kdes::geometry::Intrinsics(), cloud);
   std::vector<Eigen::Vector3d> pts;
@@ -89,7 +89,7 @@ TEST(SynthData, RegeneratingTheEmbeddedSetGivesIdenticalFiles) {
 
 TEST(SynthData, LoaderReadsEveryEmbeddedFrameWithItsLocation) {
   KDES_REQUIRE_PATH(embeddedDir());
-  const auto ds = kdes::io::Dataset::scan(embeddedDir().string());
+  const auto ds = kdes::frames::Dataset::scan(embeddedDir().string());
   EXPECT_TRUE(ds.malformed().empty());
   ASSERT_EQ(ds.size(), 270u);
   EXPECT_EQ(ds.categories().size(), 6u);
@@ -121,7 +121,7 @@ TEST(SynthData, LoaderReadsEveryEmbeddedFrameWithItsLocation) {
   EXPECT_EQ(per_video[4], 90);
 }
 
-// A frame written by writeDataset and read back by io::loadFrame equals the in-memory
+// A frame written by writeDataset and read back by frames::loadFrame equals the in-memory
 // render (colour, depth, mask, crop position): the file formats and the loc convention
 // agree with the loader.
 TEST(SynthData, WrittenFrameReadsBackAsTheInMemoryRender) {
@@ -145,7 +145,7 @@ TEST(SynthData, WrittenFrameReadsBackAsTheInMemoryRender) {
   kdes::synth::CameraPose pose{o.distance_m, 45.0, kdes::synth::turntableAngle(frame, 3, video_index)};
   const auto mem = kdes::synth::renderFrame(spec, pose, kdes::synth::frameNoiseSeed(o.seed, catalogue_index, 2, frame));
   const fs::path dir = tmp.path() / spec.category / spec.instanceName();
-  const auto disk = kdes::io::loadFrame(kdes::io::FramePaths::forCrop(dir.string(), spec.instanceName() + "_2_2"));
+  const auto disk = kdes::frames::loadFrame(kdes::frames::FramePaths::forCrop(dir.string(), spec.instanceName() + "_2_2"));
   EXPECT_EQ(disk.id.category, "mug");
   EXPECT_EQ(disk.id.instance, spec.instance);
   EXPECT_EQ(disk.id.video, 2);
@@ -168,7 +168,7 @@ TEST(SynthData, WrittenFrameReadsBackAsTheInMemoryRender) {
 // from the table plane in the embedded data (nominal 30, 45, 60 deg).
 TEST(SynthData, TablePlaneShowsTheVideoElevations) {
   KDES_REQUIRE_PATH(embeddedDir());
-  const auto ds = kdes::io::Dataset::scan(embeddedDir().string());
+  const auto ds = kdes::frames::Dataset::scan(embeddedDir().string());
   std::map<int, std::vector<double>> est;
   for (std::size_t i = 0; i < ds.size(); ++i) {
     const auto f = ds.load(i);
@@ -292,7 +292,7 @@ TEST(SynthData, CatalogueInstancesDifferInSizeAndColour) {
 // on the unseen video 2 (train on videos 1 and 4) is almost perfect.
 TEST(SynthData, CategoriesSeparableFromDepthInstancesFromSizeAndColour) {
   KDES_REQUIRE_PATH(embeddedDir());
-  const auto ds = kdes::io::Dataset::scan(embeddedDir().string());
+  const auto ds = kdes::frames::Dataset::scan(embeddedDir().string());
   struct Item {
     std::string category, instance;
     int video;

@@ -36,7 +36,7 @@ ObjectSpec catalogueObject(const std::string& category, int instance) {
 }
 
 // Object points (mask, valid depth) of a frame, camera frame, metres.
-std::vector<Eigen::Vector3d> objectPoints(const kdes::io::RGBDFrame& f, bool object = true) {
+std::vector<Eigen::Vector3d> objectPoints(const kdes::frames::RGBDFrame& f, bool object = true) {
   pcl::PointCloud<pcl::PointXYZRGB> cloud;
   kdes::geometry::backProject(f, kdes::geometry::Intrinsics(), cloud);
   std::vector<Eigen::Vector3d> pts;
@@ -103,7 +103,7 @@ TEST(SynthRender, SpherePointsLieAtTheKnownRadiusAroundTheKnownCentre) {
     EXPECT_LT(max_err, 0.6e-3) << "distance " << d;
 
     // The same points with the crop placed one pixel off (a 0-/1-based loc mix-up) miss.
-    kdes::io::RGBDFrame shifted = f;
+    kdes::frames::RGBDFrame shifted = f;
     shifted.top_left.x += 1;
     double max_shifted = 0;
     for (const auto& p : objectPoints(shifted))

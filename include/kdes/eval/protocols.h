@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "kdes/io/frame_id.h"
+#include "kdes/frames/frame_id.h"
 
 namespace kdes::eval {
 
@@ -34,7 +34,7 @@ std::string labelKindName(LabelKind k);
 LabelKind protocolLabel(Protocol p);
 
 /// The label string of a frame: its category or its instance name ("apple_1").
-std::string labelOf(const io::FrameId& id, LabelKind kind);
+std::string labelOf(const frames::FrameId& id, LabelKind kind);
 
 struct Split {
   std::string name;               ///< e.g. "category trial 3", "instance-lso"
@@ -56,12 +56,12 @@ struct ProtocolOptions {
 /// rest has not seen (as the category protocol tests): each category's instances, in
 /// natural order, go round-robin to `folds` groups (the depth-only data has one video,
 /// so folds by video do not exist there). Instance labels: the frame's video.
-std::vector<int> validationGroups(const std::vector<io::FrameId>& frames, LabelKind label, int folds = 3);
+std::vector<int> validationGroups(const std::vector<frames::FrameId>& frames, LabelKind label, int folds = 3);
 
 /// The splits of `protocol` over `frames`. Throws std::invalid_argument when the data
 /// cannot support the protocol (e.g. no video 2 for instance-lso, fewer than two
 /// categories with two instances for category), with a message saying what is missing.
-std::vector<Split> makeSplits(const std::vector<io::FrameId>& frames, Protocol protocol,
+std::vector<Split> makeSplits(const std::vector<frames::FrameId>& frames, Protocol protocol,
                               const ProtocolOptions& options = ProtocolOptions());
 
 }  // namespace kdes::eval

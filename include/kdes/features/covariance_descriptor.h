@@ -10,7 +10,7 @@
 #include "kdes/features/covariance_matrix.h"
 #include "kdes/geometry/intrinsics.h"
 
-namespace kdes::io {
+namespace kdes::frames {
 struct RGBDFrame;
 }
 
@@ -37,13 +37,13 @@ struct CovarianceDescriptorResult {
 /// asked for, too few valid points) give an all-NaN descriptor and a reason; a malformed
 /// frame throws std::invalid_argument.
 CovarianceDescriptorResult computeCovarianceDescriptorDetailed(
-    const io::RGBDFrame& frame, const CovarianceFeatureSet& set,
+    const frames::RGBDFrame& frame, const CovarianceFeatureSet& set,
     const CovarianceDescriptorOptions& options = CovarianceDescriptorOptions());
 
 /// Same, from a code string (throws std::invalid_argument for an unknown letter); returns
 /// the descriptor and, if `failure_reason` is given, sets it (empty on success).
 Eigen::VectorXf computeCovarianceDescriptor(
-    const io::RGBDFrame& frame, const std::string& codes,
+    const frames::RGBDFrame& frame, const std::string& codes,
     const CovarianceDescriptorOptions& options = CovarianceDescriptorOptions(),
     std::string* failure_reason = nullptr);
 

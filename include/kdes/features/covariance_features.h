@@ -69,7 +69,7 @@
 #include "kdes/features/covariance_point_types.h"
 #include "kdes/geometry/intrinsics.h"
 
-namespace kdes::io {
+namespace kdes::frames {
 struct RGBDFrame;
 }
 
@@ -161,7 +161,7 @@ struct CovariancePointFeatureInfo {
 /// depth reading) leave `cloud` empty and set info.failure_reason; a malformed frame
 /// (wrong types or sizes) throws std::invalid_argument naming it.
 CovariancePointFeatureInfo computeCovariancePointFeatures(
-    const io::RGBDFrame& frame, const CovarianceFeatureSet& set,
+    const frames::RGBDFrame& frame, const CovarianceFeatureSet& set,
     pcl::PointCloud<CovariancePointFeatures>& cloud,
     const CovariancePointFeatureOptions& options = CovariancePointFeatureOptions(),
     const geometry::Intrinsics& intrinsics = geometry::Intrinsics());

@@ -12,7 +12,7 @@
 
 #include "kdes/geometry/intrinsics.h"
 
-namespace kdes::io {
+namespace kdes::frames {
 struct RGBDFrame;
 }
 
@@ -45,7 +45,7 @@ void backProject(const cv::Mat& depth, const cv::Point& top_left, const Intrinsi
 
 /// \brief Back-projects a loaded frame (its depth, colour, mask and top-left).
 /// \throws as the cv::Mat overload.
-void backProject(const io::RGBDFrame& frame, const Intrinsics& intrinsics,
+void backProject(const frames::RGBDFrame& frame, const Intrinsics& intrinsics,
                  pcl::PointCloud<pcl::PointXYZRGB>& cloud,
                  const BackProjectionOptions& options = BackProjectionOptions());
 

@@ -8,7 +8,7 @@
 #include <pcl/point_types.h>
 
 #include "kdes/geometry/intrinsics.h"
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/rgbd_frame.h"
 
 namespace kdes::geometry {
 
@@ -21,6 +21,6 @@ namespace kdes::geometry {
 /// \throws std::invalid_argument when no point has a finite position in front of the
 ///         camera (Z > 0), or when the crop would exceed 16 Mi pixels (a cloud not in the
 ///         camera frame).
-io::RGBDFrame frameFromCloud(const pcl::PointCloud<pcl::PointXYZRGB>& cloud, const Intrinsics& intrinsics = Intrinsics());
+frames::RGBDFrame frameFromCloud(const pcl::PointCloud<pcl::PointXYZRGB>& cloud, const Intrinsics& intrinsics = Intrinsics());
 
 }  // namespace kdes::geometry

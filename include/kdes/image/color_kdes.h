@@ -13,7 +13,7 @@
 //   v = sqrt(5 x 5 box mean of sum_ch (c - mu)^2 + 0.001),  c' = (c - mu) / v / 4,
 // pixel weight w_z = v_z / max(||v||_2, 0.8) over the patch, kernel on c' (same grid).
 //
-// Input: CV_8UC3 in BGR order (kdes::io::RGBDFrame), resized by the package's rule first
+// Input: CV_8UC3 in BGR order (kdes::frames::RGBDFrame), resized by the package's rule first
 // (ResizeRule: positions and image size then refer to the resized crop). Mask: common.h.
 #include <Eigen/Core>
 #include <memory>

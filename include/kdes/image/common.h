@@ -2,7 +2,7 @@
 // Input handling shared by the dense image kernel descriptors (GradientKDES, LBPKDES,
 // ColorKDES): the patch grid, how inputs are converted, and what the mask does.
 //
-// Inputs (OpenCV types, as kdes::io::RGBDFrame holds them):
+// Inputs (OpenCV types, as kdes::frames::RGBDFrame holds them):
 //   - CV_16UC1 depth in millimetres (0 = no reading) -> metres (mm / 1000), never resized;
 //     missing readings stay 0 and make edges, as in the reference package.
 //   - CV_8UC3 colour in BGR order -> first resized by the package's rule (ResizeRule),

@@ -26,14 +26,14 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "kdes/io/dataset.h"
+#include "kdes/frames/dataset.h"
 #include "kdes/pipeline/feature_store.h"
 
 namespace kdes::pipeline {
 
 /// Object-level features of one frame, by descriptor name. Throws (any std::exception)
 /// when the frame cannot be described; the message becomes the recorded reason.
-using FrameFeatureFn = std::function<std::map<std::string, Eigen::VectorXf>(const io::RGBDFrame&)>;
+using FrameFeatureFn = std::function<std::map<std::string, Eigen::VectorXf>(const frames::RGBDFrame&)>;
 
 struct ExtractionOptions {
   std::string output_dir;
@@ -69,7 +69,7 @@ struct ExtractionSummary {
 
 /// Runs (or resumes) the extraction. Throws std::runtime_error for problems with the
 /// output folder (unwritable, written with another configuration).
-ExtractionSummary runExtraction(const io::Dataset& dataset, const FrameFeatureFn& features,
+ExtractionSummary runExtraction(const frames::Dataset& dataset, const FrameFeatureFn& features,
                                 const ExtractionOptions& options);
 
 /// Removes the text exports kdes_extract --export wrote beside an earlier store

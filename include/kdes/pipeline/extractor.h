@@ -18,7 +18,7 @@
 #include <pcl/point_types.h>
 
 #include "kdes/core/local_descriptors.h"
-#include "kdes/io/dataset.h"
+#include "kdes/frames/dataset.h"
 #include "kdes/io/model_archive.h"
 #include "kdes/pipeline/config.h"
 
@@ -47,7 +47,7 @@ class LocalExtractor {
   /// vector of `frame`.
   /// \throws std::runtime_error naming the frame when a chosen descriptor cannot be
   ///         computed (no colour for an RGB descriptor, covariance with too few points, ...).
-  FrameDescriptors extract(const io::RGBDFrame& frame) const;
+  FrameDescriptors extract(const frames::RGBDFrame& frame) const;
 
  private:
   struct Impl;
@@ -68,7 +68,7 @@ inline constexpr const char* kDepthOnlyCovarianceFeatures = "PDNKk";
 /// are reported as before). The set used is in the configuration every store and model
 /// records.
 std::string adaptCovarianceToDataset(PipelineConfig& config, const std::vector<DescriptorType>& types,
-                                     const io::Dataset& dataset);
+                                     const frames::Dataset& dataset);
 
 /// \brief The local descriptors of a point-cloud descriptor (size, kpca, spin) of an organised
 /// cloud (metres, camera axes, NaN where no reading: geometry::backProject's output) with
@@ -94,7 +94,7 @@ struct CodebookOptions {
 /// so) and EMK's G. Frames that fail to load are skipped (and logged). Deterministic.
 /// \throws std::invalid_argument when the dataset has no frames; std::runtime_error when a
 ///         pooled type has no descriptors in the sampled frames.
-Codebooks learnCodebooks(const io::Dataset& dataset, const LocalExtractor& extractor,
+Codebooks learnCodebooks(const frames::Dataset& dataset, const LocalExtractor& extractor,
                          const CodebookOptions& options = CodebookOptions());
 
 /// \brief Writes every codebook into the archive group "codebooks/<descriptor>".
@@ -113,7 +113,7 @@ std::vector<DescriptorType> colorDescriptors(const std::vector<DescriptorType>& 
 /// descriptors rgb-gradient need the colour images (<stem>_crop.png); none of the 12
 /// frames has one"). Frames with colour missing here and there are left to fail one by one.
 std::string missingColorReason(const std::vector<DescriptorType>& types, const PipelineConfig& config,
-                               const io::Dataset& dataset);
+                               const frames::Dataset& dataset);
 /// \brief Whether codebooks learned with `stored` ({"descriptors": "...", "config": {...}}, the
 /// `config` entry of kdes_extract's codebooks.h5) serve `types` with `config`: empty if
 /// so, else what differs. Compared per descriptor: it must be among the stored ones, and
@@ -132,7 +132,7 @@ class FeatureExtractor {
   FeatureExtractor(const PipelineConfig& config, const std::vector<DescriptorType>& types, Codebooks books);
   /// \brief The features of one frame: descriptorName() -> vector (EMK: featureDim() values).
   /// \throws as LocalExtractor::extract.
-  std::map<std::string, Eigen::VectorXf> operator()(const io::RGBDFrame& frame) const;
+  std::map<std::string, Eigen::VectorXf> operator()(const frames::RGBDFrame& frame) const;
   const LocalExtractor& local() const { return local_; }
   const Codebooks& codebooks() const { return books_; }
 

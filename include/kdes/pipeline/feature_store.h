@@ -19,14 +19,14 @@
 #include <vector>
 
 #include "kdes/io/archive_reader.h"
-#include "kdes/io/frame_id.h"
+#include "kdes/frames/frame_id.h"
 
 namespace kdes::pipeline {
 
 /// \brief Object-level features of many frames in memory, with the frames' ids and failures
 /// (the file layout in the header comment). Not synchronised: one writer at a time.
 struct FeatureStore {
-  std::vector<io::FrameId> frames;
+  std::vector<frames::FrameId> frames;
   /// descriptor name -> dim x n (one column per frame, same order as `frames`).
   std::map<std::string, Eigen::MatrixXf> features;
   std::vector<std::string> failed_frames;   ///< frame names that could not be described
@@ -38,7 +38,7 @@ struct FeatureStore {
   /// \brief Appends one frame; `feats` must hold every descriptor already in the store (or,
   /// for the first frame, defines the descriptors). Throws std::invalid_argument on a
   /// missing descriptor or dimension mismatch.
-  void add(const io::FrameId& id, const std::map<std::string, Eigen::VectorXf>& feats);
+  void add(const frames::FrameId& id, const std::map<std::string, Eigen::VectorXf>& feats);
   /// \brief Records a frame that could not be described, and why.
   void addFailure(const std::string& frame_name, const std::string& reason);
 

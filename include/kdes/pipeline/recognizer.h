@@ -40,7 +40,7 @@ class Recognizer {
 
   /// \brief Describes one frame and classifies it.
   /// \throws like FeatureExtractor when the frame cannot be described.
-  Prediction predict(const io::RGBDFrame& frame) const;
+  Prediction predict(const frames::RGBDFrame& frame) const;
   /// \brief Classifies features computed elsewhere (FeatureExtractor's output, one column
   /// per frame for every descriptor the classifier uses); one Prediction per column.
   std::vector<Prediction> predictFeatures(const FeatureSet& X) const;

@@ -4,7 +4,7 @@
 //   depthcrop,maskcrop}.png and _loc.txt
 // crop: 8-bit RGB PNG; depthcrop: 16-bit grey PNG, mm, 0 = no reading; maskcrop: 8-bit
 // grey PNG holding 0/1 (the real dataset's masks are 1-bit PNGs with 0/1; OpenCV's PNG
-// writer cannot write 1-bit, and io::loadFrame reads both the same way); _loc.txt:
+// writer cannot write 1-bit, and frames::loadFrame reads both the same way); _loc.txt:
 // "x,y\n", 1-based, x = column, the crop's top-left in the 640x480 frame.
 // Videos 1, 2, 4 are filmed at elevations 30, 45, 60 deg; each is one turntable
 // revolution of frames_per_revolution frames, numbered from 1.

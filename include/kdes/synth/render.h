@@ -1,6 +1,6 @@
 #pragma once
 // Synthetic RGB-D frames of simple objects on a turntable, rendered by analytic ray
-// casting, in the crop format of the RGB-D Object Dataset (kdes::io::RGBDFrame).
+// casting, in the crop format of the RGB-D Object Dataset (kdes::frames::RGBDFrame).
 //
 // Scene (world frame, metres): the table is the plane z = 0, z points up; the turntable
 // centre is the origin. An object stands on the table with its vertical axis on the z
@@ -30,7 +30,7 @@
 #include <string>
 
 #include "kdes/geometry/intrinsics.h"
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/rgbd_frame.h"
 
 namespace kdes::synth {
 
@@ -129,7 +129,7 @@ struct RenderOptions {
 /// Throws std::invalid_argument for a bad spec or pose (non-positive sizes, distance
 /// <= bounding radius, elevation outside [0, 89] deg), naming the field; throws
 /// std::runtime_error if the object does not project inside the frame.
-io::RGBDFrame renderFrame(const ObjectSpec& spec, const CameraPose& pose, std::uint64_t noise_seed,
+frames::RGBDFrame renderFrame(const ObjectSpec& spec, const CameraPose& pose, std::uint64_t noise_seed,
                           const RenderOptions& options = RenderOptions());
 
 /// The rigid transform taking world points (see the scene description above) into the

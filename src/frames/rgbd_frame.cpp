@@ -1,4 +1,4 @@
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/rgbd_frame.h"
 
 #include <filesystem>
 #include <fstream>
@@ -6,7 +6,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
-namespace kdes::io {
+namespace kdes::frames {
 namespace fs = std::filesystem;
 namespace {
 
@@ -220,4 +220,4 @@ RGBDFrame loadFrame(const FramePaths& paths) {
   return f;
 }
 
-}  // namespace kdes::io
+}  // namespace kdes::frames

@@ -2,7 +2,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace kdes::io {
+namespace kdes::frames {
 
 /// An input file that cannot be used. what() names the file and the problem.
 class FrameError : public std::runtime_error {
@@ -30,4 +30,4 @@ class FrameError : public std::runtime_error {
   std::string path_;
 };
 
-}  // namespace kdes::io
+}  // namespace kdes::frames

@@ -1,4 +1,4 @@
-#include "kdes/io/dataset.h"
+#include "kdes/frames/dataset.h"
 
 #include <algorithm>
 #include <cctype>
@@ -8,7 +8,7 @@
 #include <optional>
 #include <set>
 
-namespace kdes::io {
+namespace kdes::frames {
 namespace fs = std::filesystem;
 
 bool naturalLess(const std::string& a, const std::string& b) {
@@ -201,4 +201,4 @@ void Dataset::printSummary(std::ostream& os) const {
   }
 }
 
-}  // namespace kdes::io
+}  // namespace kdes::frames

@@ -5,14 +5,14 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
-#include "kdes/io/dataset.h"
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/dataset.h"
+#include "kdes/frames/rgbd_frame.h"
 #include "test_utils.h"
 
 namespace fs = std::filesystem;
-using kdes::io::FrameError;
-using kdes::io::FramePaths;
-using kdes::io::loadFrame;
+using kdes::frames::FrameError;
+using kdes::frames::FramePaths;
+using kdes::frames::loadFrame;
 
 namespace {
 
@@ -95,13 +95,13 @@ TEST(RGBDFrame, MissingDepthIsAnErrorNamingTheFile) {
 TEST(RGBDFrame, TruncatedPngIsAnError) {
   kdes::test::TempDir tmp;
   FramePaths p = writeFrame(tmp.path(), "apple_1_1_1", 64, 64);
-  auto bytes = kdes::io::readFileBytes(p.depth);
+  auto bytes = kdes::frames::readFileBytes(p.depth);
   bytes.resize(bytes.size() / 2);
   writeBytes(p.depth, bytes);
   expectFrameError(p, FrameError::Kind::CorruptImage, p.depth, "truncated");
   // Cutting only the last byte is caught too.
   FramePaths q = writeFrame(tmp.path(), "apple_1_1_2", 64, 64);
-  bytes = kdes::io::readFileBytes(q.color);
+  bytes = kdes::frames::readFileBytes(q.color);
   bytes.pop_back();
   writeBytes(q.color, bytes);
   expectFrameError(q, FrameError::Kind::CorruptImage, q.color, "truncated");
@@ -116,7 +116,7 @@ TEST(RGBDFrame, CorruptOrEmptyFilesAreErrors) {
   expectFrameError(p, FrameError::Kind::CorruptImage, p.depth, "not a decodable image");
   // A PNG whose body is garbled but whose end is intact.
   FramePaths q = writeFrame(tmp.path(), "apple_1_1_2", 64, 64);
-  auto bytes = kdes::io::readFileBytes(q.depth);
+  auto bytes = kdes::frames::readFileBytes(q.depth);
   for (std::size_t i = 40; i < bytes.size() - 20; ++i) bytes[i] ^= 0x5a;
   writeBytes(q.depth, bytes);
   expectFrameError(q, FrameError::Kind::CorruptImage, q.depth, "corrupt PNG");
@@ -257,7 +257,7 @@ TEST(RGBDFrame, LocIsOneBasedColumnRowOfTheCropInTheFullFrame) {
     const std::string name = e.path().filename().string();
     if (name.size() < 10 || name.substr(name.size() - 10) != "_depth.png") continue;
     const std::string stem = name.substr(0, name.size() - 10);
-    const auto id = kdes::io::parseFrameId(stem);
+    const auto id = kdes::frames::parseFrameId(stem);
     ASSERT_TRUE(id);
     const fs::path crop_dir = crops / id->category / id->instanceName();
     if (!fs::exists(crop_dir / (stem + "_depthcrop.png"))) continue;

@@ -6,7 +6,7 @@
 #include <string>
 #include <tuple>
 
-namespace kdes::io {
+namespace kdes::frames {
 
 struct FrameId {
   std::string category;
@@ -44,4 +44,4 @@ enum class FrameFileKind { Color, Depth, Mask, Location };
 bool splitFrameFileName(const std::string& filename, std::string& stem, FrameFileKind& kind,
                         bool& full_frame);
 
-}  // namespace kdes::io
+}  // namespace kdes::frames

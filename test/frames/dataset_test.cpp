@@ -4,13 +4,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
-#include "kdes/io/dataset.h"
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/dataset.h"
+#include "kdes/frames/rgbd_frame.h"
 #include "test_utils.h"
 
 namespace fs = std::filesystem;
-using kdes::io::Dataset;
-using kdes::io::DatasetFilter;
+using kdes::frames::Dataset;
+using kdes::frames::DatasetFilter;
 
 namespace {
 
@@ -103,16 +103,16 @@ TEST(Dataset, AnythingNamedLikeAFrameFileIsKeptSoLoadingCanReportIt) {
   EXPECT_EQ(ds.entries()[2].paths.color, (d / "box_1_1_3_crop.png").string());
   EXPECT_EQ(ds.entries()[3].id.name(), "box_1_2_1");
   EXPECT_TRUE(ds.malformed().empty());
-  EXPECT_THROW(kdes::io::loadFrame(ds.entries()[1].paths), kdes::io::FrameError);
-  EXPECT_THROW(kdes::io::loadFrame(ds.entries()[2].paths), kdes::io::FrameError);
-  EXPECT_NO_THROW(kdes::io::loadFrame(ds.entries()[0].paths));
+  EXPECT_THROW(kdes::frames::loadFrame(ds.entries()[1].paths), kdes::frames::FrameError);
+  EXPECT_THROW(kdes::frames::loadFrame(ds.entries()[2].paths), kdes::frames::FrameError);
+  EXPECT_NO_THROW(kdes::frames::loadFrame(ds.entries()[0].paths));
 }
 
 TEST(Dataset, MissingRootIsAnError) {
-  EXPECT_THROW(Dataset::scan("/nonexistent/kdes/dataset"), kdes::io::FrameError);
+  EXPECT_THROW(Dataset::scan("/nonexistent/kdes/dataset"), kdes::frames::FrameError);
   try {
     Dataset::scan("/nonexistent/kdes/dataset");
-  } catch (const kdes::io::FrameError& e) {
+  } catch (const kdes::frames::FrameError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/kdes/dataset"), std::string::npos);
   }
 }

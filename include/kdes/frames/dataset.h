@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "kdes/io/rgbd_frame.h"
+#include "kdes/frames/rgbd_frame.h"
 
-namespace kdes::io {
+namespace kdes::frames {
 
 struct DatasetEntry {
   FrameId id;
@@ -58,4 +58,4 @@ class Dataset {
 /// Natural ("human") string order: digit runs compare numerically.
 bool naturalLess(const std::string& a, const std::string& b);
 
-}  // namespace kdes::io
+}  // namespace kdes::frames

@@ -1,10 +1,10 @@
 #include <gtest/gtest.h>
 
-#include "kdes/io/dataset.h"
-#include "kdes/io/frame_id.h"
+#include "kdes/frames/dataset.h"
+#include "kdes/frames/frame_id.h"
 
-using kdes::io::FrameFileKind;
-using kdes::io::parseFrameId;
+using kdes::frames::FrameFileKind;
+using kdes::frames::parseFrameId;
 
 TEST(FrameId, ParsesFromTheRightSoCategoriesMayHoldUnderscores) {
   const auto id = parseFrameId("coffee_mug_1_2_33");
@@ -33,28 +33,28 @@ TEST(FrameId, SplitsEveryKnownSuffix) {
   std::string stem;
   FrameFileKind kind;
   bool full = false;
-  ASSERT_TRUE(kdes::io::splitFrameFileName("apple_1_1_1_depthcrop.png", stem, kind, full));
+  ASSERT_TRUE(kdes::frames::splitFrameFileName("apple_1_1_1_depthcrop.png", stem, kind, full));
   EXPECT_EQ(stem, "apple_1_1_1");
   EXPECT_EQ(kind, FrameFileKind::Depth);
   EXPECT_FALSE(full);
-  ASSERT_TRUE(kdes::io::splitFrameFileName("apple_1_1_1_crop.png", stem, kind, full));
+  ASSERT_TRUE(kdes::frames::splitFrameFileName("apple_1_1_1_crop.png", stem, kind, full));
   EXPECT_EQ(kind, FrameFileKind::Color);
-  ASSERT_TRUE(kdes::io::splitFrameFileName("apple_1_1_1_maskcrop.png", stem, kind, full));
+  ASSERT_TRUE(kdes::frames::splitFrameFileName("apple_1_1_1_maskcrop.png", stem, kind, full));
   EXPECT_EQ(kind, FrameFileKind::Mask);
-  ASSERT_TRUE(kdes::io::splitFrameFileName("apple_1_1_1_loc.txt", stem, kind, full));
+  ASSERT_TRUE(kdes::frames::splitFrameFileName("apple_1_1_1_loc.txt", stem, kind, full));
   EXPECT_EQ(kind, FrameFileKind::Location);
-  ASSERT_TRUE(kdes::io::splitFrameFileName("apple_1_1_1_depth.png", stem, kind, full));
+  ASSERT_TRUE(kdes::frames::splitFrameFileName("apple_1_1_1_depth.png", stem, kind, full));
   EXPECT_EQ(kind, FrameFileKind::Depth);
   EXPECT_TRUE(full);
-  ASSERT_TRUE(kdes::io::splitFrameFileName("apple_1_1_1.png", stem, kind, full));
+  ASSERT_TRUE(kdes::frames::splitFrameFileName("apple_1_1_1.png", stem, kind, full));
   EXPECT_EQ(kind, FrameFileKind::Color);
   EXPECT_EQ(stem, "apple_1_1_1");
-  EXPECT_FALSE(kdes::io::splitFrameFileName("SOURCE.md", stem, kind, full));
-  EXPECT_FALSE(kdes::io::splitFrameFileName("_crop.png", stem, kind, full));
+  EXPECT_FALSE(kdes::frames::splitFrameFileName("SOURCE.md", stem, kind, full));
+  EXPECT_FALSE(kdes::frames::splitFrameFileName("_crop.png", stem, kind, full));
 }
 
 TEST(NaturalSort, DigitRunsCompareByValue) {
-  using kdes::io::naturalLess;
+  using kdes::frames::naturalLess;
   EXPECT_TRUE(naturalLess("apple_2", "apple_10"));
   EXPECT_FALSE(naturalLess("apple_10", "apple_2"));
   EXPECT_TRUE(naturalLess("frame9", "frame10"));

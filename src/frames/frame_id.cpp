@@ -1,10 +1,10 @@
-#include "kdes/io/frame_id.h"
+#include "kdes/frames/frame_id.h"
 
 #include <cctype>
 #include <climits>
 #include <vector>
 
-namespace kdes::io {
+namespace kdes::frames {
 namespace {
 
 bool parseNonNegative(const std::string& s, int& out) {
@@ -78,4 +78,4 @@ bool splitFrameFileName(const std::string& filename, std::string& stem, FrameFil
   return false;
 }
 
-}  // namespace kdes::io
+}  // namespace kdes::frames

@@ -21,10 +21,10 @@
 #include <string>
 #include <vector>
 
-#include "kdes/io/frame_error.h"
-#include "kdes/io/frame_id.h"
+#include "kdes/frames/frame_error.h"
+#include "kdes/frames/frame_id.h"
 
-namespace kdes::io {
+namespace kdes::frames {
 
 struct FramePaths {
   std::string color;     ///< may be empty or missing on disk (fallback)
@@ -69,4 +69,4 @@ cv::Point parseLocation(const std::string& text, const std::string& what);
 /// Reads a whole file; throws FrameError (MissingFile / Unreadable).
 std::vector<unsigned char> readFileBytes(const std::string& path);
 
-}  // namespace kdes::io
+}  // namespace kdes::frames
