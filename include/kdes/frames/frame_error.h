@@ -4,9 +4,11 @@
 
 namespace kdes::frames {
 
-/// An input file that cannot be used. what() names the file and the problem.
+/// \brief An input file that cannot be used. what() names the file and the problem
+/// ("<path>: <problem>").
 class FrameError : public std::runtime_error {
  public:
+  /// \brief What is wrong with the file.
   enum class Kind {
     MissingFile,   ///< a required file does not exist, or a file is a dangling link
     Unreadable,    ///< the file exists but cannot be read
@@ -19,10 +21,16 @@ class FrameError : public std::runtime_error {
     NoDepth,       ///< no valid (non-zero) depth pixel, or none inside the mask
   };
 
+  /// \brief Creates the error; what() becomes "<path>: <problem>".
+  /// \param kind what is wrong.
+  /// \param path the offending file.
+  /// \param problem human-readable description.
   FrameError(Kind kind, std::string path, const std::string& problem)
       : std::runtime_error(path + ": " + problem), kind_(kind), path_(std::move(path)) {}
 
+  /// \brief What is wrong with the file.
   Kind kind() const { return kind_; }
+  /// \brief The offending file's path.
   const std::string& path() const { return path_; }
 
  private:
