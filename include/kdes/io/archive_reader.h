@@ -23,43 +23,70 @@
 
 namespace kdes::io {
 
+/// \brief A kdes archive read entry by entry (see above): opening validates the structure
+/// and root checksum, each read entry is checked against its checksum.
 class ArchiveReader {
  public:
-  /// What a dataset's header says about its entry (no payload is read for it).
+  /// \brief What a dataset's header says about its entry (no payload is read for it).
   struct EntryInfo {
+    /// \brief The entry's kind (the dataset attribute "kind").
     ModelArchive::EntryKind kind = ModelArchive::EntryKind::String;
     std::vector<std::uint64_t> shape;  ///< {rows, cols}, {n} or {} as in ModelArchive::Entry
     std::uint64_t checksum = 0;        ///< the stored checksum attribute ("xxh3_64"; "fnv1a64" in version 1)
   };
 
-  /// Opens and validates `path` (see above); throws ModelFileError.
+  /// \brief Opens and validates `path` (see above), reading no payload.
+  /// \param path the archive file; it stays open (read-only) until destruction.
+  /// \throws ModelFileError naming the file: Io (missing or not a regular file),
+  /// NotModelFile, WrongFormat, WrongVersion, ChecksumMismatch (root checksum).
   explicit ArchiveReader(const std::string& path);
+  /// \brief Closes the file.
   ~ArchiveReader();
+  /// \brief Takes over `other`'s open file; `other` is left without one.
   ArchiveReader(ArchiveReader&& other) noexcept;
+  /// \brief Closes this reader's file and takes over `other`'s.
   ArchiveReader& operator=(ArchiveReader&& other) noexcept;
+  /// \brief Not copyable (owns the open file).
   ArchiveReader(const ArchiveReader&) = delete;
+  /// \brief Not copyable (owns the open file).
   ArchiveReader& operator=(const ArchiveReader&) = delete;
 
+  /// \brief The file's path, as given to the constructor.
   const std::string& path() const { return path_; }
-  /// The file's format version (ModelArchive::kMinFormatVersion..kFormatVersion).
+  /// \brief The file's format version (ModelArchive::kMinFormatVersion..kFormatVersion).
   int formatVersion() const;
+  /// \brief Whether the file has the entry `name`.
   bool contains(const std::string& name) const { return entries_.count(name) != 0; }
-  /// Entry names that start with `prefix` (all when empty), sorted.
+  /// \brief Entry names that start with `prefix` (all when empty), sorted.
   std::vector<std::string> names(const std::string& prefix = "") const;
-  /// MissingEntry when absent.
+  /// \brief The header information of entry `name`.
+  /// \throws ModelFileError MissingEntry when absent.
   const EntryInfo& info(const std::string& name) const;
-  /// The entry as a matrix of `kind`, its shape checked against rows/cols (< 0: any):
+  /// \brief The entry as a matrix of `kind`, its shape checked against rows/cols (< 0: any).
+  /// \return the entry's header information.
+  /// \throws ModelFileError
   /// MissingEntry, WrongType, WrongShape as ModelArchive::matrixEntry.
   const EntryInfo& matrixInfo(const std::string& name, ModelArchive::EntryKind kind, long rows,
                               long cols) const;
 
-  /// The entries `names`, each read and checked against its checksum (ChecksumMismatch
-  /// naming the entry), as an archive whose source() is this file.
+  /// \brief The entries `names`, each read and checked against its checksum, as an archive
+  /// whose source() is this file.
+  /// \param names entry names; all are looked up before any is read.
+  /// \return an in-memory archive of those entries, with this file's format version.
+  /// \throws ModelFileError MissingEntry, ChecksumMismatch
+  /// naming the entry, NotModelFile when HDF5 cannot read it.
   ModelArchive read(const std::vector<std::string>& names) const;
-  /// Reads the matrix_f32 entry `name` of exactly rows x cols into `out` (rows * cols
-  /// floats, row-major as stored: the memory of a column-major cols x rows matrix),
-  /// without an intermediate copy, and checks its checksum; on any error `out` holds
-  /// garbage. MissingEntry, WrongType, WrongShape, ChecksumMismatch.
+  /// \brief Reads the matrix_f32 entry `name` of exactly rows x cols into `out`, without an
+  /// intermediate copy, and checks its checksum.
+  /// \param name the entry.
+  /// \param out rows * cols
+  /// floats, row-major as stored: the memory of a column-major cols x rows matrix; on any
+  /// error `out` holds garbage.
+  /// \param rows exact row count.
+  /// \param cols exact column count.
+  /// \throws std::invalid_argument when rows or cols is negative.
+  /// \throws ModelFileError MissingEntry, WrongType, WrongShape, ChecksumMismatch
+  /// (NotModelFile when HDF5 cannot read it).
   void readMatrix(const std::string& name, float* out, long rows, long cols) const;
 
  private:

@@ -24,7 +24,11 @@
 
 namespace kdes::io {
 
-/// True when `x` can be converted to T without truncation, overflow or a kind change.
+/// \brief True when `x` can be converted to T without truncation, overflow or a kind change.
+/// \tparam T bool, an integral or a floating type.
+/// \param x the JSON value.
+/// \return for bool: a JSON boolean; integral: a JSON integer within T's range;
+/// floating: a finite number within T's range.
 template <class T>
 bool jsonFits(const nlohmann::json& x) {
   if constexpr (std::is_same_v<T, bool>) {
@@ -51,7 +55,8 @@ bool jsonFits(const nlohmann::json& x) {
   }
 }
 
-/// "true or false", "an integer in [a, b]", "a finite number": what jsonFits<T> accepts.
+/// \brief "true or false", "an integer in [a, b]", "a finite number": what jsonFits<T> accepts.
+/// \return the phrase used in error messages.
 template <class T>
 std::string jsonKindName() {
   if constexpr (std::is_same_v<T, bool>)
@@ -63,24 +68,34 @@ std::string jsonKindName() {
     return "a finite number";
 }
 
-/// One JSON object read field by field: get() every key you know, then finish().
+/// \brief One JSON object read field by field: get() every key you know, then finish().
 class JsonFields {
  public:
-  /// Throws std::invalid_argument("<what>: expected a JSON object, got ...") otherwise.
+  /// \brief Starts reading the object `j`.
+  /// \param j the object (copied).
+  /// \param what names the object in every error.
+  /// \throws std::invalid_argument("<what>: expected a JSON object, got ...") otherwise.
   JsonFields(nlohmann::json j, std::string what);
 
-  /// The required field `key` as T: bool, an integral or floating type, std::string,
+  /// \brief The required field `key` as T: bool, an integral or floating type, std::string,
   /// or std::vector of one of those (every element checked).
+  /// \param key the field; marked as read.
+  /// \return the converted value.
+  /// \throws std::invalid_argument naming `what` and the key when the key is missing or
+  /// the value is not of T's kind / range.
   template <class T>
   T get(const std::string& key) {
     return convert<T>(at(key), key);
   }
-  /// The required field `key` as it is (an object to read with another JsonFields, say).
+  /// \brief The required field `key` as it is (an object to read with another JsonFields, say).
+  /// \return a reference into this object's copy; marks the key as read.
+  /// \throws std::invalid_argument when the key is missing.
   const nlohmann::json& raw(const std::string& key) { return at(key); }
-  /// Whether the object has `key` (does not count as reading it).
+  /// \brief Whether the object has `key` (does not count as reading it).
   bool has(const std::string& key) const { return j_.contains(key); }
 
-  /// Throws std::invalid_argument naming the first key that no get() asked for.
+  /// \brief Ends reading: every key must have been read.
+  /// \throws std::invalid_argument naming the first key that no get() asked for.
   void finish() const;
 
  private:

@@ -34,10 +34,11 @@
 
 namespace kdes::io {
 
-/// A model file (or an entry of it) that cannot be used. what() names the file (or
+/// \brief A model file (or an entry of it) that cannot be used. what() names the file (or
 /// "<in-memory archive>") and the problem.
 class ModelFileError : public std::runtime_error {
  public:
+  /// \brief What is wrong with the file or entry.
   enum class Kind {
     Io,                ///< cannot create, write, rename or open the file
     NotModelFile,      ///< not an HDF5 file, or truncated/corrupted beyond HDF5's repair
@@ -49,9 +50,15 @@ class ModelFileError : public std::runtime_error {
     WrongShape,        ///< the entry's dimensions are not the expected ones
     BadContent,        ///< well-formed but inconsistent content (e.g. a JSON parse error)
   };
+  /// \brief Creates the error; what() becomes "<file>: <problem>".
+  /// \param kind what is wrong.
+  /// \param file the file's path, or "<in-memory archive>".
+  /// \param problem human-readable description.
   ModelFileError(Kind kind, std::string file, const std::string& problem)
       : std::runtime_error(file + ": " + problem), kind_(kind), file_(std::move(file)) {}
+  /// \brief What is wrong.
   Kind kind() const { return kind_; }
+  /// \brief The file's path (or "<in-memory archive>").
   const std::string& file() const { return file_; }
 
  private:
@@ -59,96 +66,162 @@ class ModelFileError : public std::runtime_error {
   std::string file_;
 };
 
+/// \brief A versioned, self-describing HDF5 archive of named entries with checksums, held
+/// in memory (see the header comment).
 class ModelArchive {
  public:
-  /// Value of the root attribute "format".
+  /// \brief Value of the root attribute "format".
   static constexpr const char* kFormatName = "kdes-model";
-  /// Value of the root attribute "format_version" written by this build; load() accepts
+  /// \brief Value of the root attribute "format_version" written by this build; load() accepts
   /// kMinFormatVersion..kFormatVersion (bump it when the layout changes incompatibly).
   /// Version 2: XXH3-64 checksums; version 1: FNV-1a 64 (same layout otherwise).
   static constexpr int kFormatVersion = 2;
+  /// \brief Oldest format version load() reads.
   static constexpr int kMinFormatVersion = 1;
-  /// Name of the per-dataset checksum attribute of a format version ("fnv1a64" for 1,
-  /// "xxh3_64" for 2); throws std::invalid_argument for a version this build does not know.
+  /// \brief Name of the per-dataset checksum attribute of a format version.
+  /// \return "fnv1a64" for 1, "xxh3_64" for 2.
+  /// \throws std::invalid_argument for a version this build does not know.
   static const char* checksumAttribute(int format_version);
 
+  /// \brief What an entry holds: float / double matrix, int32 vector, string, JSON text.
   enum class EntryKind { MatrixF32, MatrixF64, VectorI32, String, Json };
-  /// "matrix_f32", "matrix_f64", "vector_i32", "string", "json": the dataset attribute "kind".
+  /// \brief The dataset attribute "kind" of an entry kind.
+  /// \return "matrix_f32", "matrix_f64", "vector_i32", "string", "json" ("?" for a value
+  /// outside the enum).
   static const char* kindName(EntryKind kind);
 
+  /// \brief An empty in-memory archive (source() "<in-memory archive>").
   ModelArchive() = default;
 
   // ---- writing (in memory; save() writes the whole archive at once) ----
   // Names: non-empty '/'-separated components of [A-Za-z0-9_.-]; an existing entry of
   // the same name is replaced; a name cannot be both an entry and a group of entries.
+  /// \brief Stores a float (matrix_f32) or double (matrix_f64) matrix, copied row-major.
+  /// \tparam Matrix any Eigen-like dense matrix type with Scalar float or double.
+  /// \throws std::invalid_argument for an invalid name or a name / group clash.
   template <typename Matrix>
   void putMatrix(const std::string& name, const Matrix& m);
-  /// `data` holds rows x cols values in row-major order (as stored in the file).
+  /// \brief Stores a matrix_f32 entry.
+  /// \param data holds rows x cols values in row-major order (as stored in the file).
+  /// \throws std::invalid_argument when data.size() != rows * cols, for an invalid name
+  /// or a name / group clash.
   void putMatrixRowMajor(const std::string& name, std::size_t rows, std::size_t cols,
                          std::vector<float> data);
+  /// \brief Stores a matrix_f64 entry; as the float overload.
+  /// \throws std::invalid_argument as the float overload.
   void putMatrixRowMajor(const std::string& name, std::size_t rows, std::size_t cols,
                          std::vector<double> data);
+  /// \brief Stores a vector_i32 entry.
+  /// \throws std::invalid_argument for an invalid name or a name / group clash.
   void putInts(const std::string& name, const std::vector<int>& v);
+  /// \brief Stores a string entry.
+  /// \throws std::invalid_argument when `s` contains a NUL byte, for an invalid name or a
+  /// name / group clash.
   void putString(const std::string& name, const std::string& s);
+  /// \brief Stores a list of strings.
+  /// \throws std::invalid_argument for an invalid name or a name / group clash.
   void putStrings(const std::string& name, const std::vector<std::string>& v);  ///< as JSON array
+  /// \brief Stores a json entry (the dumped text of `j`).
+  /// \throws std::invalid_argument for an invalid name or a name / group clash.
   void putJson(const std::string& name, const nlohmann::json& j);
+  /// \brief Stores a scalar.
+  /// \throws std::invalid_argument for an invalid name or a name / group clash.
   void putScalar(const std::string& name, double value);  ///< a 1 x 1 double matrix
 
   // ---- reading (throw ModelFileError MissingEntry / WrongType / WrongShape) ----
+  /// \brief Whether the archive has the entry `name`.
   bool contains(const std::string& name) const { return entries_.count(name) != 0; }
+  /// \brief The kind of entry `name`.
+  /// \throws ModelFileError MissingEntry when absent.
   EntryKind kind(const std::string& name) const;
-  /// Entry names that start with `prefix` (all when empty), sorted.
+  /// \brief Entry names that start with `prefix` (all when empty), sorted.
   std::vector<std::string> names(const std::string& prefix = "") const;
-  /// A group (prefix + '/') holds at least one entry.
+  /// \brief A group (prefix + '/') holds at least one entry.
   bool containsGroup(const std::string& group) const;
 
+  /// \brief The matrix entry `name` as a Matrix.
+  ///
   /// rows / cols < 0: any; otherwise the entry must have exactly that many. The entry's
   /// kind must match Matrix::Scalar (float: matrix_f32, double: matrix_f64).
+  /// \throws ModelFileError MissingEntry, WrongType, WrongShape.
   template <typename Matrix>
   Matrix getMatrix(const std::string& name, long rows = -1, long cols = -1) const;
+  /// \brief The vector_i32 entry `name`; size < 0: any length, else exactly `size`.
+  /// \throws ModelFileError MissingEntry, WrongType, WrongShape.
   std::vector<int> getInts(const std::string& name, long size = -1) const;
+  /// \brief The string entry `name` (a reference into the archive).
+  /// \throws ModelFileError MissingEntry, WrongType.
   const std::string& getString(const std::string& name) const;
+  /// \brief The entry `name` as stored by putStrings() (a JSON array of strings).
+  /// \throws ModelFileError MissingEntry, WrongType; BadContent when it is not valid JSON
+  /// or not an array of strings.
   std::vector<std::string> getStrings(const std::string& name) const;
+  /// \brief The json entry `name`, parsed.
+  /// \throws ModelFileError MissingEntry, WrongType; BadContent when it is not valid JSON.
   nlohmann::json getJson(const std::string& name) const;
+  /// \brief The 1 x 1 matrix_f64 entry `name`, as stored by putScalar().
+  /// \throws ModelFileError MissingEntry, WrongType, WrongShape.
   double getScalar(const std::string& name) const;
 
+  /// \brief Removes the entry `name` (nothing happens when absent).
   void remove(const std::string& name) { entries_.erase(name); }
+  /// \brief Number of entries.
   std::size_t size() const { return entries_.size(); }
 
   // ---- files ----
-  /// Atomic save (temp file in the same folder, its size reserved first, fsync, rename) by
-  /// io::ModelArchiveWriter, without a copy of the entries. Throws ModelFileError(Io)
+  /// \brief Atomic save (temp file in the same folder, its size reserved first, fsync, rename) by
+  /// io::ModelArchiveWriter, without a copy of the entries.
+  /// \param path the target file.
+  /// \throws ModelFileError(Io)
   /// naming the file, e.g. "... write failed: No space left on device (reserving ...)".
   void save(const std::string& path) const;
-  /// Loads and validates format, version, structure and checksums. Reads every entry: for
+  /// \brief Loads and validates format, version, structure and checksums.
+  ///
+  /// Reads every entry: for
   /// a few entries of a large file, use io::ArchiveReader (archive_reader.h).
+  /// \param path the model file.
+  /// \return the archive, with source() = path and the file's format version.
+  /// \throws ModelFileError naming the file: Io (missing or not a regular file),
+  /// NotModelFile, WrongFormat, WrongVersion, ChecksumMismatch.
   static ModelArchive load(const std::string& path);
 
-  /// Where this archive was loaded from ("<in-memory archive>" otherwise); used in errors.
+  /// \brief Where this archive was loaded from ("<in-memory archive>" otherwise); used in errors.
   const std::string& source() const { return source_; }
-  /// The format version of the file it was loaded from (kFormatVersion otherwise); save()
+  /// \brief The format version of the file it was loaded from (kFormatVersion otherwise); save()
   /// always writes kFormatVersion.
   int formatVersion() const { return version_; }
 
-  /// FNV-1a 64 of a byte range continuing from `hash` (offset basis by default).
+  /// \brief FNV-1a 64 of a byte range continuing from `hash` (offset basis by default).
+  /// \param data the bytes.
+  /// \param n number of bytes.
+  /// \param hash the running hash.
+  /// \return the updated hash.
   static std::uint64_t fnv1a64(const void* data, std::size_t n,
                                std::uint64_t hash = 0xcbf29ce484222325ULL);
 
-  /// One stored value. Matrices are kept row-major (as stored in the file: shape rows x cols).
+  /// \brief One stored value. Matrices are kept row-major (as stored in the file: shape rows x cols).
   struct Entry {
+    /// \brief What the entry holds; selects the member that holds the payload.
     EntryKind kind = EntryKind::String;
     std::vector<std::uint64_t>
         shape;  ///< {rows, cols} for matrices, {n} for vectors, {} for strings
+    /// \brief Payload of a MatrixF32 entry (row-major).
     std::vector<float> f32;
+    /// \brief Payload of a MatrixF64 entry (row-major).
     std::vector<double> f64;
+    /// \brief Payload of a VectorI32 entry.
     std::vector<std::int32_t> i32;
+    /// \brief Payload of a String or Json entry.
     std::string text;
   };
-  /// Hash of one entry as documented in docs/model_file.md, with the hash of
+  /// \brief Hash of one entry as documented in docs/model_file.md, with the hash of
   /// `format_version` (default: the version this build writes).
+  /// \return the checksum stored in the dataset's checksum attribute.
+  /// \throws std::invalid_argument for a format version without a checksum.
   static std::uint64_t entryChecksum(const std::string& name, const Entry& e,
                                      int format_version = kFormatVersion);
-  /// The entry `name` as a matrix of `kind`, its shape checked against rows/cols (< 0: any).
+  /// \brief The entry `name` as a matrix of `kind`, its shape checked against rows/cols (< 0: any).
+  /// \throws ModelFileError MissingEntry, WrongType, WrongShape.
   const Entry& matrixEntry(const std::string& name, EntryKind kind, long rows, long cols) const;
 
  private:

@@ -39,54 +39,82 @@
 
 namespace kdes::io {
 
+/// \brief Writer of a kdes archive whose large matrices are streamed in row blocks
+/// (see the header comment). Not thread-safe.
 class ModelArchiveWriter {
  public:
-  /// Nothing is created until open().
+  /// \brief A writer of the archive `path`. Nothing is created until open().
   explicit ModelArchiveWriter(std::string path);
-  /// Without a successful commit(): the temporary is removed, the target is untouched.
+  /// \brief Without a successful commit(): the temporary is removed, the target is untouched.
   ~ModelArchiveWriter();
+  /// \brief Not copyable.
   ModelArchiveWriter(const ModelArchiveWriter&) = delete;
+  /// \brief Not copyable.
   ModelArchiveWriter& operator=(const ModelArchiveWriter&) = delete;
 
   // ---- before open() ----
-  /// Every entry of `small` becomes an entry of the file, written whole by open() (from a
-  /// copy taken now). Names follow ModelArchive's rules; one already declared or put is
+  /// \brief Every entry of `small` becomes an entry of the file, written whole by open() (from a
+  /// copy taken now).
+  /// \throws std::invalid_argument: names follow ModelArchive's rules; one already declared or put is
   /// std::invalid_argument.
+  /// \throws std::logic_error after open().
   void put(const ModelArchive& small);
-  /// As put(), but open() writes the entries from `small` itself (no copy): `small` must
+  /// \brief As put(), but open() writes the entries from `small` itself (no copy): `small` must
   /// stay alive and unchanged until open() returns.
+  /// \throws std::invalid_argument as put().
+  /// \throws std::logic_error after open().
   void putReferenced(const ModelArchive& small);
-  /// A matrix_f32 (kind MatrixF32) or matrix_f64 (MatrixF64) entry of rows x cols whose
-  /// rows are written later with writeRows. Names follow ModelArchive's rules; a name
+  /// \brief A matrix_f32 (kind MatrixF32) or matrix_f64 (MatrixF64) entry of rows x cols whose
+  /// rows are written later with writeRows.
+  /// \throws std::invalid_argument for another kind; names follow ModelArchive's rules; a name
   /// already declared or put is std::invalid_argument.
+  /// \throws std::logic_error after open().
   void declareMatrix(const std::string& name, ModelArchive::EntryKind kind, std::size_t rows,
                      std::size_t cols);
 
-  /// Creates the temporary file, reserves its size, creates every entry and writes the
-  /// small ones. Throws ModelFileError (Io) naming the target, e.g. on a full disk.
+  /// \brief Creates the temporary file, reserves its size, creates every entry and writes the
+  /// small ones.
+  /// \throws ModelFileError (Io) naming the target, e.g. on a full disk.
+  /// \throws std::logic_error when already open.
   void open();
 
   // ---- after open() ----
-  /// Rows first_row .. first_row + count - 1 of a declared matrix, row-major (count x cols
-  /// values). Any order; a row written twice keeps the last values. Throws
-  /// std::invalid_argument for an unknown name, another scalar type or rows out of range.
+  /// \brief Writes rows first_row .. first_row + count - 1 of a declared matrix_f32.
+  ///
+  /// Any order; a row written twice keeps the last values.
+  /// \param name the declared matrix.
+  /// \param first_row first row written.
+  /// \param count number of rows.
+  /// \param rows row-major (count x cols values).
+  /// \throws std::invalid_argument for an unknown name, another scalar type or rows out of range.
+  /// \throws std::logic_error when the writer is not open.
+  /// \throws ModelFileError (Io) when HDF5 fails to write (the temporary is removed).
   void writeRows(const std::string& name, std::size_t first_row, std::size_t count,
                  const float* rows);
+  /// \brief The same for a declared matrix_f64.
+  /// \throws std::invalid_argument, std::logic_error, ModelFileError as the float overload.
   void writeRows(const std::string& name, std::size_t first_row, std::size_t count,
                  const double* rows);
 
-  /// Checksums, then the file replaces the target atomically. Every row of every declared
-  /// matrix must have been written (else std::logic_error naming the entry and the row).
+  /// \brief Checksums, then the file replaces the target atomically.
+  /// \throws std::logic_error when not open, or when a row of a declared matrix was never
+  /// written (every row of every declared
+  /// matrix must have been written; the message names the entry and the row).
+  /// \throws ModelFileError (Io) naming the target when writing, cutting, fsync or rename
+  /// fails (the temporary is removed).
   void commit();
-  /// Gives up: the temporary is removed (also done by the destructor). Never throws.
+  /// \brief Gives up: the temporary is removed (also done by the destructor). Never throws.
   void abort() noexcept;
 
+  /// \brief The target file's path.
   const std::string& path() const { return path_; }
-  /// Bytes reserved for the file by open() (0 before); the final file is at most this big.
+  /// \brief Bytes reserved for the file by open() (0 before); the final file is at most this big.
   std::uint64_t reservedBytes() const;
 
-  /// Removes the hidden temporaries `.<name>.tmp.*` of `path` left by killed writers (the
-  /// ones no live ModelArchiveWriter holds). Returns how many were removed.
+  /// \brief Removes the hidden temporaries `.<name>.tmp.*` of `path` left by killed writers (the
+  /// ones no live ModelArchiveWriter holds).
+  /// \param path the target file whose temporaries are looked for.
+  /// \return how many were removed.
   static int removeStaleTemporaries(const std::string& path);
 
  private:

@@ -20,7 +20,13 @@
 
 namespace kdes::io {
 
-/// The document of `text` as JSON; `source` (a file name) prefixes every error.
+/// \brief The document of `text` as JSON, resolved as described above.
+/// \param text the YAML text.
+/// \param source (a file name) prefixes every error.
+/// \return the JSON document.
+/// \throws std::runtime_error "<source>: not valid YAML: ... (line N)" for anything not
+/// accepted (see above).
+/// \throws std::bad_alloc when libyaml cannot initialise its parser.
 nlohmann::json parseYaml(const std::string& text, const std::string& source);
 
 }  // namespace kdes::io
