@@ -5,6 +5,7 @@
 
 namespace kdes::eval {
 
+/// \brief A malformed option value (the tools exit 1, usage, on it).
 class OptionError : public std::invalid_argument {
  public:
   using std::invalid_argument::invalid_argument;

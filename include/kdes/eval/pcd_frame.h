@@ -14,13 +14,19 @@
 
 namespace kdes::eval {
 
-/// Reads `path` and projects it with `K`. Throws frames::FrameError for a missing, unreadable
-/// or empty file, std::runtime_error when the cloud does not project (naming the axes it
+/// \brief Reads `path` and projects it with `K`.
+/// \param path the .pcd file.
+/// \param axes "camera", "dataset" or "auto" (see above); any other value reads as camera.
+/// \param K intrinsics of the projection.
+/// \return the frame.
+/// \throws frames::FrameError for a missing (MissingFile), unreadable
+/// or empty (CorruptImage) file.
+/// \throws std::runtime_error when the cloud does not project (naming the axes it
 /// was read with and the --pcd-axes value of the other convention).
 frames::RGBDFrame loadPcdFrame(const std::string& path, const std::string& axes,
                            const geometry::Intrinsics& K);
 
-/// The .pcd files under `dir` (recursively, following symlinked folders), in natural order.
+/// \brief The .pcd files under `dir` (recursively, following symlinked folders), in natural order.
 std::vector<std::string> pcdFilesUnder(const std::string& dir);
 
 }  // namespace kdes::eval
