@@ -19,79 +19,109 @@
 
 namespace kdes::eval {
 
+/// \brief What evaluate() runs: protocol, descriptors, classifier and reporting options.
 struct EvaluationOptions {
   std::string protocol = "instance-lso";  ///< a Protocol name, or "greedy"
   LabelKind label = LabelKind::Instance;  ///< greedy's base; otherwise implied by the protocol
+  /// \brief Trials, seed and category limit of the protocol.
   ProtocolOptions splits;
   std::vector<std::string> descriptors;   ///< empty: every descriptor in the store
   bool combine = false;                   ///< also the concatenation of all chosen descriptors
+  /// \brief Classifier settings of every method.
   pipeline::ClassifierParams classifier;
-  /// Also score every method by cross-validation on each split's TRAINING frames only
+  /// \brief Also score every method by cross-validation on each split's TRAINING frames only
   /// (folds by video: train on the other videos, validate on one; e.g. instance-lso:
   /// video 1 -> 4 and 4 -> 1): the criterion for choosing settings without the test set.
   bool train_cv = false;
-  /// 1-based: evaluate only this split of the protocol's list (kdes_train --only-trial;
+  /// \brief 1-based: evaluate only this split of the protocol's list (kdes_train --only-trial;
   /// the splits are the same pure functions of the frames and the seed, so trial I alone
   /// gives the numbers a full run gives for it). 0: every split. Not for greedy.
   int only_split = 0;
+  /// \brief Progress messages (none when empty).
   std::function<void(const std::string&)> log;
 };
 
+/// \brief The results of one method (one descriptor, or the combination) over the splits.
 struct MethodResult {
   std::string name;                      ///< "depth-gradient" or "combined(a+b+...)"
+  /// \brief The descriptors the method uses.
   std::vector<std::string> descriptors;
   std::vector<double> accuracy;          ///< per split, in [0, 1]
+  /// \brief Mean +- sd of `accuracy`.
   MeanSd summary;
   Confusion confusion;                   ///< summed over splits
-  /// category-subsampled: per n, accuracy mean and sd over that n's trials.
+  /// \brief category-subsampled: per n, accuracy mean and sd over that n's trials.
   std::vector<int> curve_n;
+  /// \brief category-subsampled: the accuracy for each curve_n.
   std::vector<MeanSd> curve;
+  /// \brief Messages of the training (e.g. solver warnings).
   std::vector<std::string> notes;
-  /// Several descriptors: the block weights used in each split (given, or chosen by
+  /// \brief Several descriptors: the block weights used in each split (given, or chosen by
   /// cross-validation on that split's training frames, folds by video).
   std::vector<std::map<std::string, double>> block_weights;
-  /// train_cv: per split, the fraction of training frames classified correctly when
+  /// \brief train_cv: per split, the fraction of training frames classified correctly when
   /// their video is held out (folds by video), and its mean +- sd over splits.
   std::vector<double> train_cv;
+  /// \brief train_cv: mean +- sd of `train_cv` over splits.
   MeanSd train_cv_summary;
 };
 
+/// \brief Everything evaluate() found; written by toJson(), writeReport(), summaryTable().
 struct EvaluationReport {
+  /// \brief The protocol name (or "greedy").
   std::string protocol;
+  /// \brief What was recognised.
   LabelKind label = LabelKind::Instance;
+  /// \brief The splits evaluated.
   std::vector<Split> splits;
+  /// \brief One result per method.
   std::vector<MethodResult> results;
-  /// greedy: descriptors in the order chosen, and the accuracy after each addition.
+  /// \brief greedy: descriptors in the order chosen, and the accuracy after each addition.
   std::vector<std::string> greedy_order;
+  /// \brief greedy: the accuracy after each addition.
   std::vector<MeanSd> greedy_accuracy;
   std::vector<std::string> failed_frames;  ///< from the store, for the record
+  /// \brief Wall-clock time of the evaluation.
   double seconds = 0;
-  /// A one-split report (only_split): its 1-based index and the protocol's split count;
+  /// \brief A one-split report (only_split): its 1-based index and the protocol's split count;
   /// 0 for a report of every split. toJson then also records the split's frame lists
   /// ("only_trial"), so mergeTrialReports (trial_merge.h) can rebuild the full report.
   int only_split = 0;
+  /// \brief only_split: the protocol's split count; 0 otherwise.
   int split_count = 0;
 };
 
-/// Throws std::invalid_argument when the store cannot support the protocol or lacks a
-/// requested descriptor.
+/// \brief Trains and tests every method under options.protocol.
+/// \param store the feature store (unchanged).
+/// \param options what to run.
+/// \return the report.
+/// \throws std::invalid_argument when the store holds no frames, cannot support the
+/// protocol (unknown name, makeSplits()) or lacks a
+/// requested descriptor, or only_split is out of range or used with greedy.
 EvaluationReport evaluate(const pipeline::FeatureStore& store, const EvaluationOptions& options);
-/// The same results, for a caller that no longer needs the store's features: the
+/// \brief The same results, for a caller that no longer needs the store's features.
+///
+/// The
 /// combination (evaluated last) is then trained and tested on one design matrix of every
 /// frame built while the store's blocks are released (ObjectClassifier::takeDesign), so
 /// the peak memory is about the features plus one block instead of twice the features.
 /// Only when that matrix does not depend on the training frames (no covariance block, no
 /// automatic block weights); otherwise as evaluate(const FeatureStore&). The store's
 /// features are empty afterwards.
+/// \throws std::invalid_argument as evaluate(const FeatureStore&).
 EvaluationReport evaluate(pipeline::FeatureStore&& store, const EvaluationOptions& options);
 
+/// \brief The metrics JSON of a report (what kdes_train --json writes; reportFromJson()
+/// reads it back).
 nlohmann::json toJson(const EvaluationReport& r);
-/// report.md and the plots (confusion_<method>.png, accuracy_vs_categories.png,
-/// greedy.png) into `dir` (created). Returns the paths written.
+/// \brief Writes report.md and the plots (confusion_<method>.png, accuracy_vs_categories.png,
+/// greedy.png) into `dir` (created).
+/// \return the paths written.
+/// \throws std::runtime_error when the folder cannot be created or a file cannot be written.
 std::vector<std::string> writeReport(const EvaluationReport& r, const std::string& dir);
-/// The accuracy table as plain text (what kdes_train prints).
+/// \brief The accuracy table as plain text (what kdes_train prints).
 std::string summaryTable(const EvaluationReport& r);
-/// What the splits left out (Split::excluded: categories with one instance, instances
+/// \brief What the splits left out (Split::excluded: categories with one instance, instances
 /// without training frames, ...), counted ("left out: 8 of 10 categories") and listed;
 /// empty when nothing was. Part of summaryTable() and of report.md.
 std::string excludedSummary(const EvaluationReport& r);

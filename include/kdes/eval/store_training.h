@@ -27,13 +27,14 @@
 
 namespace kdes::eval {
 
+/// \brief What a kdes_train run does (its options, as fields).
 struct StoreTrainingOptions {
   std::string features;  ///< kdes_extract's output folder, or its features.h5
-  /// Names or groups, comma-separated (pipeline::parseDescriptorList); empty: every
+  /// \brief Names or groups, comma-separated (pipeline::parseDescriptorList); empty: every
   /// descriptor of the store. Used in the canonical order (depth descriptors first).
   std::string descriptors;
   std::string protocol;  ///< a Protocol name or "greedy"; empty: no evaluation
-  /// "category" or "instance": what a model predicts and greedy's base; empty: the
+  /// \brief "category" or "instance": what a model predicts and greedy's base; empty: the
   /// protocol's label (category without a protocol, and for greedy).
   std::string label;
   bool combine = false;    ///< also the concatenation of the chosen descriptors
@@ -43,15 +44,15 @@ struct StoreTrainingOptions {
   bool train_cv = false;   ///< EvaluationOptions::train_cv
   std::uint64_t seed = 1;  ///< the splits' and the SVMs' seed
   int threads = 0;         ///< 0 = all cores
-  /// block_normalization, combination, linear.implementation, ...; the run sets its seed,
+  /// \brief Classifier settings: block_normalization, combination, linear.implementation, ...; the run sets its seed,
   /// threads, power (the store's) and block weights.
   pipeline::ClassifierParams classifier;
-  /// "NAME=W,..." (after the block normalisation; unlisted blocks 1), "auto" (chosen by
+  /// \brief Block weights: "NAME=W,..." (after the block normalisation; unlisted blocks 1), "auto" (chosen by
   /// cross-validation on the training frames) or empty (1 each).
   std::string block_weights;
   std::string
       block_weight_grid;  ///< with "auto": the candidates, "0.5,1,2"; empty: the classifier's
-  /// Where trainStoreModel saves the recogniser; empty: nowhere with a protocol (no model is
+  /// \brief Where trainStoreModel saves the recogniser; empty: nowhere with a protocol (no model is
   /// trained), <features folder>/model.h5 without one.
   std::string model_path;
   std::function<void(const std::string&)> log;  ///< evaluation progress
@@ -59,7 +60,7 @@ struct StoreTrainingOptions {
       notice;  ///< what a model's training chose (weights, combination)
 };
 
-/// A store opened for training: what openStoreTraining read and settled.
+/// \brief A store opened for training: what openStoreTraining read and settled.
 struct StoreTraining {
   StoreTrainingOptions options;
   std::string store_path;                 ///< features.h5
@@ -70,33 +71,51 @@ struct StoreTraining {
   std::string model_path;                 ///< where trainStoreModel saves ("" : no model)
 };
 
-/// Opens the store (archive, frames, failures and configuration checked before the options
-/// are checked against it), then reads only the chosen descriptors' matrices. Throws
-/// OptionError for a malformed descriptor list or block weights, std::exception (naming the
+/// \brief Opens the store (archive, frames, failures and configuration checked before the options
+/// are checked against it), then reads only the chosen descriptors' matrices.
+/// \param options the run's options; `features` names the store.
+/// \return the opened run.
+/// \throws OptionError for a malformed descriptor list or block weights (or block weight grid).
+/// \throws std::exception (naming the
 /// file) for a missing or unreadable store, a descriptor it lacks, or no configuration.
 StoreTraining openStoreTraining(const StoreTrainingOptions& options);
-/// The same from a store already in memory (it must hold the chosen descriptors; the others
-/// are dropped); `store_path` names it in messages and the model's record.
+/// \brief The same from a store already in memory (it must hold the chosen descriptors; the others
+/// are dropped).
+/// \param store the store, moved in.
+/// \param store_path names it in messages and the model's record (codebooks.h5 and
+/// model.h5 are looked for / put beside it).
+/// \param options the run's options.
+/// \throws OptionError and std::exception as openStoreTraining().
 StoreTraining storeTraining(pipeline::FeatureStore store, const std::string& store_path,
                             const StoreTrainingOptions& options);
 
-/// Trains and tests under options.protocol (eval::evaluate). When no model is to be
+/// \brief Trains and tests under options.protocol (eval::evaluate).
+///
+/// When no model is to be
 /// trained afterwards (run.model_path empty) the store's features are consumed
 /// (evaluate(FeatureStore&&): the same numbers in half the memory).
+/// \throws std::invalid_argument as evaluate() (and parseLabelKind() for a bad label).
 EvaluationReport evaluateStore(StoreTraining& run);
 
+/// \brief What trainStoreModel() trained.
 struct TrainedModel {
+  /// \brief The trained recogniser.
   pipeline::Recognizer recognizer;
   std::string label;       ///< "category" or "instance"
   std::size_t frames = 0;  ///< training frames
   std::string path;        ///< where it was saved ("" : not saved)
 };
-/// A recogniser on every frame (eval::trainRecognizer; the store's features are moved out),
-/// saved to run.model_path when that is set. Its training record holds the store's
+/// \brief A recogniser on every frame (eval::trainRecognizer; the store's features are moved out),
+/// saved to run.model_path when that is set.
+///
+/// Its training record holds the store's
 /// absolute path, the kdes version and the protocol it was evaluated with.
+/// \throws std::invalid_argument as trainRecognizer() (and for a bad label or protocol
+/// name); what trainRecognizer() and the recogniser's save throw.
 TrainedModel trainStoreModel(StoreTraining& run);
 
-/// The metrics JSON kdes_train --json writes (toJson, two-space indent), written atomically.
+/// \brief The metrics JSON kdes_train --json writes (toJson, two-space indent), written atomically.
+/// \throws std::runtime_error naming `path` when it cannot be written (io::writeFileAtomically).
 void writeMetricsJson(const EvaluationReport& report, const std::string& path);
 
 }  // namespace kdes::eval

@@ -18,21 +18,28 @@
 
 namespace kdes::eval {
 
+/// \brief What trainRecognizer() trains.
 struct TrainOptions {
   LabelKind label = LabelKind::Category;  ///< what the recogniser predicts
-  /// Descriptors to train on (names); empty: every descriptor of the store. Used in the
+  /// \brief Descriptors to train on (names); empty: every descriptor of the store. Used in the
   /// canonical order (pipeline::canonicalDescriptorNames) whatever the order given.
   std::vector<std::string> descriptors;
   pipeline::ClassifierParams classifier;  ///< power is taken from the store's configuration
-  /// Extra fields for the model's training record (e.g. kdes_version, evaluated_with).
+  /// \brief Extra fields for the model's training record (e.g. kdes_version, evaluated_with).
   nlohmann::json record = nlohmann::json::object();
   std::function<void(const std::string&)> log;  ///< notices (the weights chosen, ...)
 };
 
-/// Trains on every frame of `store` (its features are moved out: the store keeps its
-/// frames and configuration). `codebooks_path` is the codebooks.h5 written with the store.
-/// Throws std::invalid_argument when the store lacks a chosen descriptor or records no
-/// configuration, and what ModelArchive::load / loadCodebooks throw for bad codebooks.
+/// \brief Trains on every frame of `store` (its features are moved out: the store keeps its
+/// frames and configuration).
+/// \param store the feature store; its features are empty afterwards.
+/// \param codebooks_path the codebooks.h5 written with the store.
+/// \param options label, descriptors, classifier settings, record, log.
+/// \return the recogniser.
+/// \throws std::invalid_argument when the store holds no frame, lacks a chosen descriptor
+/// or records no configuration.
+/// \throws io::ModelFileError and whatever else ModelArchive::load / loadCodebooks throw for
+/// bad codebooks.
 pipeline::Recognizer trainRecognizer(pipeline::FeatureStore& store, const std::string& codebooks_path,
                                      const TrainOptions& options);
 

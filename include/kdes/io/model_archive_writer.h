@@ -55,8 +55,8 @@ class ModelArchiveWriter {
   // ---- before open() ----
   /// \brief Every entry of `small` becomes an entry of the file, written whole by open() (from a
   /// copy taken now).
-  /// \throws std::invalid_argument: names follow ModelArchive's rules; one already declared or put is
-  /// std::invalid_argument.
+  /// \throws std::invalid_argument for a name that breaks ModelArchive's rules (names follow
+  /// ModelArchive's rules) or one already declared or put.
   /// \throws std::logic_error after open().
   void put(const ModelArchive& small);
   /// \brief As put(), but open() writes the entries from `small` itself (no copy): `small` must
@@ -66,8 +66,8 @@ class ModelArchiveWriter {
   void putReferenced(const ModelArchive& small);
   /// \brief A matrix_f32 (kind MatrixF32) or matrix_f64 (MatrixF64) entry of rows x cols whose
   /// rows are written later with writeRows.
-  /// \throws std::invalid_argument for another kind; names follow ModelArchive's rules; a name
-  /// already declared or put is std::invalid_argument.
+  /// \throws std::invalid_argument for another kind, a name that breaks ModelArchive's rules
+  /// (names follow ModelArchive's rules) or a name already declared or put.
   /// \throws std::logic_error after open().
   void declareMatrix(const std::string& name, ModelArchive::EntryKind kind, std::size_t rows,
                      std::size_t cols);
