@@ -54,10 +54,10 @@ kdes_add_fuzzer(fuzz_frame_name SOURCES ${_fuzz_dir}/fuzz_frame_name.cpp LAYERS 
 kdes_add_fuzzer(fuzz_model_archive SOURCES ${_fuzz_dir}/fuzz_model_archive.cpp LAYERS io)
 # The config and feature-store parsers live in the pipeline layer, which links every
 # other layer; they are compiled into their harnesses from their own sources instead
-# (they need only frames, io and header-only parameter structs).
+# (they need only io, header-only parameter structs and OpenCV core for their types).
 kdes_add_fuzzer(fuzz_config SOURCES ${_fuzz_dir}/fuzz_config.cpp ${PROJECT_SOURCE_DIR}/src/pipeline/config.cpp
-  ${PROJECT_SOURCE_DIR}/src/pipeline/descriptor_set.cpp LAYERS io LIBS kdes_ext::pcl Eigen3::Eigen)
+  ${PROJECT_SOURCE_DIR}/src/pipeline/descriptor_set.cpp LAYERS io LIBS kdes_ext::pcl Eigen3::Eigen opencv_core)
 kdes_add_fuzzer(fuzz_yaml_config SOURCES ${_fuzz_dir}/fuzz_yaml_config.cpp ${PROJECT_SOURCE_DIR}/src/pipeline/config.cpp
-  ${PROJECT_SOURCE_DIR}/src/pipeline/descriptor_set.cpp LAYERS io LIBS kdes_ext::pcl Eigen3::Eigen)
+  ${PROJECT_SOURCE_DIR}/src/pipeline/descriptor_set.cpp LAYERS io LIBS kdes_ext::pcl Eigen3::Eigen opencv_core)
 kdes_add_fuzzer(fuzz_feature_store SOURCES ${_fuzz_dir}/fuzz_feature_store.cpp
   ${PROJECT_SOURCE_DIR}/src/pipeline/feature_store.cpp LAYERS frames io LIBS Eigen3::Eigen)
