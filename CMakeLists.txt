@@ -27,6 +27,11 @@ if(NOT DEFINED CMAKE_INSTALL_RPATH)
   file(RELATIVE_PATH kdes_bin_to_lib "/p/${CMAKE_INSTALL_BINDIR}" "/p/${CMAKE_INSTALL_LIBDIR}")
   set(CMAKE_INSTALL_RPATH "$ORIGIN/${kdes_bin_to_lib}")
 endif()
+# Record a shared library as needed only if it provides a symbol: every library loaded costs
+# start-up time in every program (BENCHMARKS.md, "Whole process").
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_link_options(LINKER:--as-needed)
+endif()
 include(kdesWarnings)
 include(kdesDependencies)
 include(kdesLayers)

@@ -5,7 +5,7 @@ function(kdes_add_bench name)
   cmake_parse_arguments(B "" "" "SOURCES;LAYERS;LIBS" ${ARGN})
   add_executable(${name} ${B_SOURCES})
   kdes_link_layers(${name} ${B_LAYERS})
-  target_link_libraries(${name} PRIVATE benchmark::benchmark ${B_LIBS})
+  target_link_libraries(${name} PRIVATE benchmark::benchmark opencv_imgcodecs ${B_LIBS})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/bench)
   target_compile_definitions(${name} PRIVATE KDES_SHARED_DIR="${KDES_SHARED_DIR}"
     KDES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

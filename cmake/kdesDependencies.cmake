@@ -5,6 +5,8 @@
 include(${CMAKE_CURRENT_LIST_DIR}/kdesPublicDependencies.cmake)
 
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+# libpng decodes the frames (frames/png_codec); imgcodecs only in synth, tests and benchmarks.
+find_package(PNG REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
 
 # kdes_import_c_library(<target> <VAR> HEADER <file> NAMES <names...> [LINK <libs...>])

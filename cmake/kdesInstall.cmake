@@ -4,6 +4,8 @@ install(TARGETS kdes kdes_synth_lib EXPORT kdesTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The PCD reader module, next to libkdes.so where libkdes looks for it (src/pcd_reader/).
+install(TARGETS kdes_pcd LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/kdes DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
   FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp")
 install(FILES ${PROJECT_BINARY_DIR}/include/kdes/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/kdes)

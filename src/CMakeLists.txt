@@ -8,6 +8,8 @@ foreach(layer core frames io geometry image features pooling learning pipeline e
   endif()
 endforeach()
 
+add_subdirectory(pcd_reader)
+
 add_library(kdes SHARED)
 add_library(kdes::kdes ALIAS kdes)
 set_target_properties(kdes PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
@@ -30,6 +32,8 @@ foreach(layer ${KDES_LAYERS})
     endif()
   endforeach()
 endforeach()
+target_link_libraries(kdes PRIVATE ${CMAKE_DL_LIBS})  # dlopen of the PCD module
+add_dependencies(kdes kdes_pcd)
 target_compile_features(kdes PUBLIC cxx_std_17)
 target_include_directories(kdes PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

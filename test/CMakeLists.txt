@@ -8,7 +8,8 @@ function(kdes_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LAYERS;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   kdes_link_layers(${name} ${T_LAYERS})
-  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main ${T_LIBS})
+  # OpenCV's imgcodecs writes the tests' PNG fixtures (libkdes decodes with libpng).
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main opencv_imgcodecs ${T_LIBS})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/test)
   target_compile_definitions(${name} PRIVATE
     KDES_SHARED_DIR="${KDES_SHARED_DIR}"

@@ -1,7 +1,6 @@
 #include "kdes/eval/pcd_frame.h"
 
 #include <pcl/conversions.h>
-#include <pcl/io/pcd_io.h>
 
 #include <algorithm>
 #include <cmath>
@@ -12,6 +11,7 @@
 #include "kdes/geometry/cloud_to_frame.h"
 #include "kdes/frames/dataset.h"
 #include "kdes/frames/frame_error.h"
+#include "pcd_reader.h"
 
 namespace fs = std::filesystem;
 
@@ -25,8 +25,8 @@ frames::RGBDFrame loadPcdFrame(const std::string& path, const std::string& axes,
   // Read the untyped cloud first: PCL's typed conversion indexes
   // point 0 of an empty cloud (undefined behaviour in PCL 1.13).
   pcl::PCLPointCloud2 blob;
-  if (pcl::io::loadPCDFile(path, blob) < 0)
-    throw frames::FrameError(frames::FrameError::Kind::CorruptImage, path, "not a readable PCD file");
+  const std::string unreadable = detail::readPcdBlob(path, blob);
+  if (!unreadable.empty()) throw frames::FrameError(frames::FrameError::Kind::CorruptImage, path, unreadable);
   if (static_cast<std::uint64_t>(blob.width) * blob.height == 0 || blob.data.empty())
     throw frames::FrameError(frames::FrameError::Kind::CorruptImage, path, "PCD file holds no points");
   pcl::fromPCLPointCloud2(blob, cloud);

@@ -5,9 +5,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
+
+#include "kdes/frames/png_codec.h"
 
 namespace kdes::eval {
 namespace fs = std::filesystem;
@@ -34,8 +35,7 @@ std::string fmt(double v, int prec) {
 }
 
 void writePng(const std::string& path, const cv::Mat& img) {
-  std::vector<unsigned char> bytes;
-  if (!cv::imencode(".png", img, bytes)) throw std::runtime_error(path + ": cannot encode PNG");
+  const std::vector<unsigned char> bytes = frames::encodePng(img);
   io::writeFileAtomically(path, std::string(bytes.begin(), bytes.end()));
 }
 

@@ -2,9 +2,10 @@
 
 #include <filesystem>
 #include <fstream>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
+
+#include "kdes/frames/png_codec.h"
 
 namespace kdes::frames {
 namespace fs = std::filesystem;
@@ -28,15 +29,11 @@ cv::Mat decodeImage(const std::vector<unsigned char>& bytes, const std::string& 
   if (bytes.empty()) throw FrameError(FrameError::Kind::CorruptImage, what, "file is empty");
   if (isPng(bytes) && !hasPngEnd(bytes))
     throw FrameError(FrameError::Kind::CorruptImage, what, "truncated PNG (no IEND chunk at the end)");
-  cv::Mat img;
-  try {
-    img = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw FrameError(FrameError::Kind::CorruptImage, what, std::string("cannot decode image: ") + e.what());
-  }
+  std::string error;
+  cv::Mat img = decodePng(bytes, &error);
   if (img.data == nullptr) {
     throw FrameError(FrameError::Kind::CorruptImage, what,
-                     isPng(bytes) ? "corrupt PNG (decoder failed)" : "not a decodable image");
+                     isPng(bytes) ? "corrupt PNG (" + error + ")" : "not a decodable image (frames are PNG files)");
   }
   if (img.empty() || img.rows == 0 || img.cols == 0)
     throw FrameError(FrameError::Kind::EmptyImage, what, "image has zero width or height");

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <iostream>
 #include <map>
 #include <set>
@@ -256,6 +257,16 @@ ExtractionSummary runExtraction(const frames::Dataset& dataset, const FrameFeatu
 
   const int threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
   const int batch = std::max(1, opt.batch_size);
+  // Each part is written (fsync included) in the background while the next batch is
+  // described: the frames do not wait for the disk. One write at a time; it is waited for
+  // before the next one starts and before the merge, and its errors surface there.
+  std::future<void> writing;
+  int frames_written = 0;
+  const auto finishWrite = [&] {
+    if (!writing.valid()) return;
+    writing.get();
+    if (opt.after_part) opt.after_part(frames_written);
+  };
   for (std::size_t start = 0; start < todo.size() && !sum.stopped_on_error; start += batch) {
     const std::size_t n = std::min<std::size_t>(batch, todo.size() - start);
     std::vector<std::map<std::string, Eigen::VectorXf>> results(n);
@@ -291,12 +302,15 @@ ExtractionSummary runExtraction(const frames::Dataset& dataset, const FrameFeatu
       part.add(entry.id, results[k]);
       ++sum.computed;
     }
+    finishWrite();
+    frames_written = sum.already_done + sum.computed + sum.failed;
     if (part.size() + part.failed_frames.size() > 0) {
       char name[64];
       std::snprintf(name, sizeof name, "part-%07d-%04zu.h5", todo[start], kept);
-      part.save((parts / name).string());
+      writing = std::async(std::launch::async, [p = std::move(part), path = (parts / name).string()] { p.save(path); });
+    } else if (opt.after_part) {
+      opt.after_part(frames_written);
     }
-    if (opt.after_part) opt.after_part(sum.already_done + sum.computed + sum.failed);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const int done_now = sum.computed + sum.failed;
     const double fps = done_now / std::max(secs, 1e-9);
@@ -307,6 +321,7 @@ ExtractionSummary runExtraction(const frames::Dataset& dataset, const FrameFeatu
                   sum.failed ? ("  (" + std::to_string(sum.failed) + " skipped)").c_str() : "");
     log(line);
   }
+  finishWrite();
   sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!opt.merge) return sum;
 
