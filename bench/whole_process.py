@@ -63,7 +63,7 @@ def frame_list(store, data, out):
     """The store's frames (frames/name) as depth, mask and _loc.txt paths for the peer."""
     import h5py  # python3-h5py
     with h5py.File(store, "r") as f:
-        names = [n.decode() if isinstance(n, bytes) else str(n) for n in f["frames/name"][()]]
+        names = json.loads(f["frames/name"][()].decode())  # a JSON array (docs/feature_store.md)
     lines = []
     for n in names:
         instance = n.rsplit("_", 2)[0]
@@ -126,10 +126,11 @@ def main():
         fig["pcl_peer"] = {"wall_s": summary(peer_w), "cpu_s": summary(peer_c)}
         pipe = []
         for _ in range(a.runs):
-            _, _, text = timed([pipeline, "--benchmark_filter=BM_PipelineAll/1$", "--benchmark_format=json"], env)
-            bench = json.loads(text[text.index("{"):])
-            pipe.append(next(b["real_time"] for b in bench["benchmarks"] if b["name"].startswith("BM_PipelineAll/1"))
-                        / 1000.0)
+            timed([pipeline, "--benchmark_filter=BM_PipelineAll/1/", f"--benchmark_out={work / 'bench.json'}",
+                   "--benchmark_out_format=json"], env)
+            bench = json.loads((work / "bench.json").read_text())
+            row = next(b for b in bench["benchmarks"] if b["name"].startswith("BM_PipelineAll/1/"))
+            pipe.append(row["real_time"] / {"ms": 1e3, "us": 1e6, "ns": 1e9, "s": 1.0}[row["time_unit"]])
         fig["bm_pipeline_all_1_s"] = summary(pipe)
         fig["load_after"] = os.getloadavg()[0]
     finally:

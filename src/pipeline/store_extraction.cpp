@@ -11,9 +11,12 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <future>
 #include <iostream>
 #include <map>
+#include <mutex>
+#include <optional>
 #include <set>
 #include <stdexcept>
 
@@ -25,6 +28,22 @@
 namespace kdes::pipeline {
 namespace fs = std::filesystem;
 namespace {
+
+// Whether two files hold the same bytes (false when either is missing or unreadable).
+bool sameFileContents(const fs::path& a, const fs::path& b) {
+  std::error_code ec;
+  const auto size = fs::file_size(a, ec);
+  if (ec || fs::file_size(b, ec) != size || ec) return false;
+  std::ifstream fa(a, std::ios::binary), fb(b, std::ios::binary);
+  std::vector<char> ba(1 << 20), bb(1 << 20);
+  while (fa && fb) {
+    fa.read(ba.data(), static_cast<std::streamsize>(ba.size()));
+    fb.read(bb.data(), static_cast<std::streamsize>(bb.size()));
+    if (fa.gcount() != fb.gcount() || !std::equal(ba.begin(), ba.begin() + fa.gcount(), bb.begin())) return false;
+  }
+  return fa.eof() && fb.eof();
+}
+
 
 std::string formatSeconds(double s) {
   char buf[32];
@@ -474,7 +493,6 @@ StoreExtractionResult extractStore(const frames::Dataset& dataset, PipelineConfi
   fs::create_directories(out_dir, ec);
   if (!fs::is_directory(out_dir))
     throw std::runtime_error(out + ": cannot create the output folder" + (ec ? ": " + ec.message() : ""));
-  LocalExtractor local(config, types);
   Codebooks books;
   // Codebooks made for other descriptors (a superset) serve if every descriptor asked for
   // here has its codebook made with the same parameters (codebookMismatch).
@@ -490,7 +508,9 @@ StoreExtractionResult extractStore(const frames::Dataset& dataset, PipelineConfi
     io::ModelArchive a = io::ModelArchive::load(from.string());
     codebooksMatch(a);
     books = loadCodebooks(a, types, config);
-    if (fs::absolute(from) != fs::absolute(codebook_path)) a.save(codebook_path);
+    // The output folder keeps its own copy (a rerun finds it), written only when it differs.
+    if (fs::absolute(from) != fs::absolute(codebook_path) && !sameFileContents(from, codebook_path))
+      a.save(codebook_path);
     say("codebooks: taken from " + from.string());
   } else if (fs::exists(codebook_path)) {
     io::ModelArchive a = io::ModelArchive::load(codebook_path);
@@ -504,6 +524,7 @@ StoreExtractionResult extractStore(const frames::Dataset& dataset, PipelineConfi
     CodebookOptions co;
     co.threads = options.features.threads;
     co.log = options.features.log;
+    const LocalExtractor local(config, types);
     books = learnCodebooks(dataset, local, co);
     io::ModelArchive a;
     a.putString("store/kind", "kdes-codebooks");
@@ -514,13 +535,20 @@ StoreExtractionResult extractStore(const frames::Dataset& dataset, PipelineConfi
   }
   if (options.stage == "codebooks") return result;
 
-  const FeatureExtractor extractor(config, types, std::move(books));
+  // The extractor (kernel PCA bases, spin kernel maps, EMK models in double) is made on
+  // the first frame to describe: a run that finds every frame done only merges.
+  std::optional<FeatureExtractor> extractor;
+  std::once_flag made;
+  const auto describe = [&](const frames::RGBDFrame& f) {
+    std::call_once(made, [&] { extractor.emplace(config, types, std::move(books)); });
+    return (*extractor)(f);
+  };
   ExtractionOptions eo = options.features;
   eo.describe = options.stage != "merge";
   eo.merge = options.stage != "parts";
   eo.config = stored_config;
   result.features_run = true;
-  result.summary = runExtraction(dataset, [&](const frames::RGBDFrame& f) { return extractor(f); }, eo);
+  result.summary = runExtraction(dataset, describe, eo);
   return result;
 }
 
