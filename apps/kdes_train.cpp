@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include "app_common.h"
+#include "kdes/eval/combination_criterion.h"
 #include "kdes/eval/store_training.h"
 #include "kdes/eval/trial_merge.h"
 
@@ -42,6 +43,7 @@ int main(int argc, char** argv) {
   std::string report_dir, json_file;
   std::string linear_svm = learning::linearImplementationName(o.classifier.linear.implementation);
   std::vector<std::string> merge_trials;
+  bool criterion = false;
   app.add_option("FEATURES_DIR", o.features, "output folder of kdes_extract (or its features.h5); required but with --merge-trials");
   app.add_option("--protocol", o.protocol, "evaluation protocol (none: train on every frame and save the model)")
       ->check(CLI::IsMember({"instance-lso", "instance-acf", "category", "category-subsampled", "greedy"}));
@@ -69,6 +71,10 @@ int main(int argc, char** argv) {
   app.add_option("--block-weight-grid", o.block_weight_grid, "with --block-weights auto: the candidate weights (default 0.5,1,2)");
   app.add_flag("--train-cv", o.train_cv,
                "also score each method by cross-validation on the training frames only (one video held out at a time)");
+  app.add_flag("--criterion", criterion,
+               "with --protocol and several descriptors: instead of testing, score the four candidate combinations "
+               "by out-of-fold accuracy on each split's training frames (3 folds by instance, nested) and print "
+               "the rule's choice (docs/results.md)");
   app.add_option("--threads", o.threads, "threads (0 = all cores)");
   app.add_option("--only-trial", o.only_split,
                  "with --protocol: evaluate only split I of the protocol (1-based; e.g. one Slurm array task "
@@ -103,11 +109,30 @@ int main(int argc, char** argv) {
     return app::kUsage;
   }
 
+  if (criterion && (o.protocol.empty() || o.protocol == "greedy")) {
+    err("--criterion needs a --protocol other than greedy");
+    return app::kUsage;
+  }
   o.classifier.linear.implementation = learning::parseLinearImplementation(linear_svm);
   o.log = [](const std::string& m) { std::cerr << m << "\n"; };
   o.notice = err;
   return app::exitCodeOf("kdes_train", [&] {
     eval::StoreTraining run = eval::openStoreTraining(o);
+    if (criterion) {  // the training frames of each split only; nothing is tested
+      std::vector<eval::Split> splits = eval::makeSplits(
+          run.store.frames, eval::parseProtocol(o.protocol), {o.trials, o.seed, o.max_categories});
+      if (o.only_split) {
+        if (o.only_split > static_cast<int>(splits.size())) throw eval::OptionError("--only-trial: no such split");
+        splits = {splits[static_cast<std::size_t>(o.only_split - 1)]};
+      }
+      eval::CriterionOptions co;
+      co.log = o.log;
+      const auto r = eval::combinationCriterion(run.store, run.descriptors, splits,
+                                                eval::protocolLabel(eval::parseProtocol(o.protocol)),
+                                                eval::combinationCandidates(run.classifier), co);
+      std::cout << eval::criterionTable(r, co.margin);
+      return app::kOk;
+    }
     if (!o.protocol.empty()) writeResults(eval::evaluateStore(run), json_file, report_dir);
     if (!run.model_path.empty()) {
       const eval::TrainedModel m = eval::trainStoreModel(run);
