@@ -63,6 +63,9 @@ int main(int argc, char** argv) {
                  "descriptor, weights chosen on the training frames; --block-weights implies concatenation)")
       ->check(CLI::IsMember({"late-fusion", "concatenation"}))
       ->capture_default_str();
+  app.add_option("--fusion-weight-grid", o.fusion_weight_grid,
+                 "late fusion: choose each descriptor's weight from these values on the training frames "
+                 "(default 0,0.5,1,2; 1: equal weights)");
   app.add_option("--block-normalization", o.classifier.block_normalization, "l2: scale each descriptor block to unit norm; none: plain")
       ->check(CLI::IsMember({"l2", "none"}))->capture_default_str();
   app.add_option("--block-weights", o.block_weights,

@@ -47,9 +47,7 @@ std::vector<CombinationCandidate> combinationCandidates(const pipeline::Classifi
   c.push_back({"(3) concatenation, block weights by cv", bw});
   pipeline::ClassifierParams lw = p;
   lw.combination = "late-fusion";
-  lw.fusion_weight_grid = base.combination == "late-fusion" && !base.fusion_weight_grid.empty()
-                              ? base.fusion_weight_grid
-                              : std::vector<double>{0, 0.5, 1, 2};
+  lw.fusion_weight_grid = {0, 0.5, 1, 2};  // the rule's grid, whatever the base's
   c.push_back({"(4) late fusion, weights by cv", lw});
   return c;
 }

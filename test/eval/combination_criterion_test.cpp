@@ -9,6 +9,8 @@
 #include <random>
 
 #include "kdes/eval/combination_criterion.h"
+#include "kdes/eval/store_training.h"
+#include "kdes/pipeline/config.h"
 
 using namespace kdes;
 
@@ -136,4 +138,19 @@ TEST(CombinationCriterion, RejectsASingleDescriptor) {
   split.train = allFrames(s);
   EXPECT_THROW(eval::combinationCriterion(s, {"spin"}, {split}, eval::LabelKind::Category, eval::combinationCandidates({})),
                std::invalid_argument);
+}
+
+TEST(FusionWeightGrid, KdesTrainsOptionGivesTheLateFusionCandidates) {
+  pipeline::FeatureStore s = makeStore(3, 3, 1.0, 0.0, 4, 1);
+  s.config["config"] = pipeline::toJson(pipeline::PipelineConfig{});
+  eval::StoreTrainingOptions o;
+  o.protocol = "category";
+  EXPECT_EQ(eval::storeTraining(s, "f.h5", o).classifier.fusion_weight_grid, (std::vector<double>{0, 0.5, 1, 2}));
+  o.fusion_weight_grid = "1";  // candidate (2): equal weights
+  EXPECT_EQ(eval::storeTraining(s, "f.h5", o).classifier.fusion_weight_grid, std::vector<double>{1});
+  for (const char* bad : {"0", "0,-1", "1,x", ""})
+    if (*bad) {
+      o.fusion_weight_grid = bad;
+      EXPECT_THROW(eval::storeTraining(s, "f.h5", o), eval::OptionError) << bad;
+    }
 }

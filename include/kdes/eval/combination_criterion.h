@@ -37,7 +37,8 @@ struct CombinationCandidate {
 };
 
 /// \brief The four candidates (1)-(4) of the header comment, simplest first, built from `base`
-/// (its power, solver, seed, threads, block normalisation and grids are kept).
+/// (its power, solver, seed, threads, block normalisation and block-weight grid are kept;
+/// (4) uses the late-fusion grid 0, 0.5, 1, 2).
 std::vector<CombinationCandidate> combinationCandidates(const pipeline::ClassifierParams& base);
 
 /// \brief Options of combinationCriterion().

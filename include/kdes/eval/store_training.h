@@ -52,6 +52,9 @@ struct StoreTrainingOptions {
   std::string block_weights;
   std::string
       block_weight_grid;  ///< with "auto": the candidates, "0.5,1,2"; empty: the classifier's
+  /// \brief Late fusion: the candidate weights of each descriptor chosen on the training frames,
+  /// "0,0.5,1,2" (values >= 0, one > 0; "1": equal weights); empty: the classifier's (0, 0.5, 1, 2).
+  std::string fusion_weight_grid;
   /// \brief Where trainStoreModel saves the recogniser; empty: nowhere with a protocol (no model is
   /// trained), <features folder>/model.h5 without one.
   std::string model_path;
