@@ -44,12 +44,15 @@ std::mutex& hdf5Mutex() {
   return m;
 }
 
+// HDF5 keeps its automatic error printing per thread (a thread-safe build, as Debian's):
+// each thread that touches a file turns it off once (a part written in the background by
+// store extraction printed HDF5-DIAG stacks otherwise).
 void silenceHdf5() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    H5::Exception::dontPrint();
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  });
+  thread_local bool silenced = false;
+  if (silenced) return;
+  H5::Exception::dontPrint();
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  silenced = true;
 }
 
 // HDF5's error stack, innermost message last, as one line ("" when empty).

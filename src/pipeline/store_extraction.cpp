@@ -44,6 +44,28 @@ bool sameFileContents(const fs::path& a, const fs::path& b) {
   return fa.eof() && fb.eof();
 }
 
+// `to` becomes a hard link to `from` (or a copy of it when linking fails), replaced
+// atomically: a temporary name in `to`'s folder, then rename.
+void placeFileAtomically(const fs::path& from, const fs::path& to) {
+  const fs::path tmp = to.parent_path() / ("." + to.filename().string() + ".link." + std::to_string(::getpid()));
+  std::error_code ec;
+  fs::remove(tmp, ec);
+  fs::create_hard_link(from, tmp, ec);
+  if (ec) {
+    std::ifstream in(from, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (!in && !in.eof()) throw std::runtime_error(from.string() + ": cannot read");
+    io::writeFileAtomically(to.string(), bytes);
+    return;
+  }
+  fs::rename(tmp, to, ec);
+  if (ec) {
+    fs::remove(tmp);
+    throw std::runtime_error(to.string() + ": cannot place the codebooks: " + ec.message());
+  }
+  io::syncParentFolder(to.string());
+}
+
 
 std::string formatSeconds(double s) {
   char buf[32];
@@ -508,9 +530,11 @@ StoreExtractionResult extractStore(const frames::Dataset& dataset, PipelineConfi
     io::ModelArchive a = io::ModelArchive::load(from.string());
     codebooksMatch(a);
     books = loadCodebooks(a, types, config);
-    // The output folder keeps its own copy (a rerun finds it), written only when it differs.
+    // The output folder keeps the codebooks (a rerun finds them), placed only when they
+    // differ: a hard link to the given file (kdes never modifies a file in place, so the
+    // two stay equal), or a copy on another file system; atomically either way.
     if (fs::absolute(from) != fs::absolute(codebook_path) && !sameFileContents(from, codebook_path))
-      a.save(codebook_path);
+      placeFileAtomically(from, codebook_path);
     say("codebooks: taken from " + from.string());
   } else if (fs::exists(codebook_path)) {
     io::ModelArchive a = io::ModelArchive::load(codebook_path);
