@@ -81,6 +81,13 @@ int main(int argc, char** argv) {
                  "who solves the linear SVM (-s 1 -c 10): in-place (kdes, on the float features, liblinear's path), in-place-parallel (classes in parallel, own seeded orders) or liblinear")
       ->check(CLI::IsMember({"in-place", "in-place-parallel", "liblinear"}))
       ->capture_default_str();
+  app.add_option("--rbf-grid-frames", o.classifier.rbf_grid_frames,
+                 "covariance RBF SVM: choose C and gamma by cross-validation on a seeded, class-stratified "
+                 "subsample of at most this many training frames, then train once on all (0 = the grid on all)")
+      ->capture_default_str();
+  app.add_option("--rbf-cache-mb", o.classifier.kernel.cache_mb, "covariance RBF SVM: libsvm's kernel cache per fit (MB)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   if (int rc = app::parse(app, argc, argv); rc >= 0) return rc;
   auto err = [](const std::string& m) { std::cerr << "kdes_train: " << m << "\n"; };
   if (o.threads > 0) omp_set_num_threads(o.threads);

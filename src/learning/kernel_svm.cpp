@@ -277,6 +277,56 @@ std::vector<int> stratifiedFolds(const std::vector<int>& labels, int folds, std:
   return fold;
 }
 
+std::vector<int> stratifiedSubsample(const std::vector<int>& labels, std::size_t max_samples,
+                                     std::uint64_t seed) {
+  const std::size_t n = labels.size();
+  std::vector<int> out;
+  if (max_samples == 0 || max_samples >= n) {
+    out.resize(n);
+    for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<int>(i);
+    return out;
+  }
+  const std::vector<int> cls = detail::distinctLabels(labels);
+  const std::size_t k = cls.size();
+  if (max_samples < k)
+    throw std::invalid_argument("stratifiedSubsample: a subsample of " + std::to_string(max_samples) +
+                                " cannot hold one sample of each of " + std::to_string(k) + " classes");
+  std::vector<std::vector<int>> members(k);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto c = std::lower_bound(cls.begin(), cls.end(), labels[i]) - cls.begin();
+    members[static_cast<std::size_t>(c)].push_back(static_cast<int>(i));
+  }
+  // Quotas: 1 each, then R = M - K shared in proportion to n_c - 1 by largest remainder.
+  // R < N - K, so every quota stays below n_c (exact share < n_c - 1).
+  const std::uint64_t rest = max_samples - k, pool = n - k;
+  std::vector<std::size_t> quota(k, 1);
+  std::vector<std::uint64_t> remainder(k, 0);
+  std::uint64_t given = 0;
+  for (std::size_t c = 0; c < k; ++c) {
+    const std::uint64_t share = rest * (members[c].size() - 1);  // < 2^64 for any real N
+    quota[c] += static_cast<std::size_t>(share / pool);
+    remainder[c] = share % pool;
+    given += share / pool;
+  }
+  std::vector<std::size_t> order(k);
+  for (std::size_t c = 0; c < k; ++c) order[c] = c;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return remainder[a] > remainder[b]; });
+  for (std::size_t i = 0; given < rest; ++i, ++given) ++quota[order[i]];
+  constexpr std::uint64_t kSubsampleStream = 0x5ab5a3b1e;  // apart from the folds' seeds
+  const std::uint64_t stream = core::deriveSeed(seed, kSubsampleStream);
+  for (std::size_t c = 0; c < k; ++c) {
+    std::vector<int>& idx = members[c];
+    core::SeededRng rng(core::deriveSeed(stream, c));
+    // Partial Fisher-Yates: the first quota[c] positions are a uniform sample.
+    for (std::size_t i = 0; i < quota[c]; ++i)
+      std::swap(idx[i], idx[i + static_cast<std::size_t>(rng.below(idx.size() - i))]);
+    out.insert(out.end(), idx.begin(), idx.begin() + static_cast<std::ptrdiff_t>(quota[c]));
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 GridSearchResult crossValidateGrid(const Eigen::MatrixXf& X, const std::vector<int>& labels,
                                    const KernelSVMParams& base, const std::vector<double>& Cs,
                                    const std::vector<double>& gammas, int folds, std::uint64_t seed,

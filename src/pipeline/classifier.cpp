@@ -559,18 +559,39 @@ void ObjectClassifier::fitWithWeights(const FeatureSet& X, const std::vector<int
   const Eigen::MatrixXf D = design(X, columns);
   if (static_cast<std::size_t>(D.cols()) != labels.size())
     throw std::invalid_argument("classifier: " + std::to_string(D.cols()) + " frames but " + std::to_string(labels.size()) + " labels");
+  grid_frames_ = 0;
   if (usesKernel()) {
-    const auto gs = learning::crossValidateGrid(D, y, params_.kernel, params_.Cs, params_.gammas,
-                                                std::min<int>(params_.folds, static_cast<int>(labels.size())),
+    // The grid search on a stratified subsample when the training set is larger than
+    // rbf_grid_frames (its cost is about quadratic in frames), else on every frame.
+    const std::vector<int> sub = learning::stratifiedSubsample(y, params_.rbf_grid_frames, params_.seed);
+    const bool subsampled = sub.size() < y.size();
+    Eigen::MatrixXf Dsub;
+    std::vector<int> ysub;
+    if (subsampled) {
+      Dsub.resize(D.rows(), static_cast<Eigen::Index>(sub.size()));
+      for (std::size_t i = 0; i < sub.size(); ++i) {
+        Dsub.col(static_cast<Eigen::Index>(i)) = D.col(sub[i]);
+        ysub.push_back(y[static_cast<std::size_t>(sub[i])]);
+      }
+      grid_frames_ = sub.size();
+    }
+    const Eigen::MatrixXf& Dg = subsampled ? Dsub : D;
+    const std::vector<int>& yg = subsampled ? ysub : y;
+    const auto gs = learning::crossValidateGrid(Dg, yg, params_.kernel, params_.Cs, params_.gammas,
+                                                std::min<int>(params_.folds, static_cast<int>(yg.size())),
                                                 params_.seed, params_.threads);
+    Dsub.resize(0, 0);
     learning::KernelSVMParams kp = params_.kernel;
     kp.C = gs.best_C;
     kp.gamma = gs.best_gamma;
     kernel_ = learning::KernelSVM(kp);
     const auto& rep = kernel_.fit(D, y);
     notes_.push_back("rbf svm: C = " + std::to_string(kp.C) + ", gamma = " + std::to_string(kp.gamma) +
-                     " by " + std::to_string(params_.folds) + "-fold cross-validation (accuracy " +
-                     std::to_string(gs.best_accuracy) + ")");
+                     " by " + std::to_string(params_.folds) + "-fold cross-validation" +
+                     (subsampled ? " on a stratified subsample of " + std::to_string(sub.size()) + " of " +
+                                       std::to_string(y.size()) + " frames"
+                                 : std::string()) +
+                     " (accuracy " + std::to_string(gs.best_accuracy) + ")");
     for (const auto& w : rep.warnings) notes_.push_back("libsvm: " + w);
   } else {
     fitLinear(D, nullptr, y);
@@ -623,12 +644,17 @@ void ObjectClassifier::save(io::ModelArchive& a, const std::string& g) const {
   a.putStrings(g + "/classes", classes_);
   nlohmann::json weights = nlohmann::json::object();
   for (const auto& [d, w] : weights_) weights[d] = w;
-  a.putJson(g + "/params", {{"power", params_.power},
+  nlohmann::json params = {{"power", params_.power},
                             {"block_normalization", params_.block_normalization},
                             {"block_weights", weights},
                             {"auto_block_weights", params_.auto_block_weights},
                             {"combination", lateFusion() ? "late-fusion" : "concatenation"},
-                            {"fusion_scales", scales_}});
+                            {"fusion_scales", scales_}};
+  // Only a subsampled grid search is recorded, so a model whose grid saw every frame is
+  // written exactly as before the option existed.
+  if (grid_frames_ > 0)
+    params["rbf_grid"] = {{"max_frames", params_.rbf_grid_frames}, {"frames", grid_frames_}, {"seed", params_.seed}};
+  a.putJson(g + "/params", params);
   if (lateFusion()) {
     for (const auto& p : parts_) p.save(a, g + "/part/" + p.descriptors().front());
     return;
@@ -642,6 +668,7 @@ ObjectClassifier ObjectClassifier::load(const io::ModelArchive& a, const std::st
   ClassifierParams p;
   std::map<std::string, double> scales;
   std::set<std::string> fusion_zero;  // late-fusion descriptors with weight 0
+  std::size_t c_grid_frames = 0;      // RBF: frames of a subsampled grid search
   // Strict (io::JsonFields): every number kind- and range-checked, and unknown keys are
   // errors: a parameter added by a newer kdes must not be silently ignored (predicting
   // with it dropped would be a wrong answer, not an error).
@@ -674,11 +701,24 @@ ObjectClassifier ObjectClassifier::load(const io::ModelArchive& a, const std::st
       io::JsonFields sc(fs, g + "/params: fusion_scales");
       for (auto it = fs.begin(); it != fs.end(); ++it) scales[it.key()] = sc.get<double>(it.key());
     }
+    std::size_t grid_frames = 0;
+    if (f.has("rbf_grid")) {
+      io::JsonFields rg(f.raw("rbf_grid"), g + "/params: rbf_grid");
+      p.rbf_grid_frames = rg.get<std::size_t>("max_frames");
+      grid_frames = rg.get<std::size_t>("frames");
+      p.seed = rg.get<std::uint64_t>("seed");
+      rg.finish();
+      if (grid_frames == 0 || grid_frames > p.rbf_grid_frames)
+        throw std::invalid_argument("rbf_grid: " + std::to_string(grid_frames) + " frames for at most " +
+                                    std::to_string(p.rbf_grid_frames));
+    }
     f.finish();
+    c_grid_frames = grid_frames;
   } catch (const std::invalid_argument& e) {
     throw io::ModelFileError(io::ModelFileError::Kind::BadContent, a.source(), e.what());
   }
   ObjectClassifier c(p);
+  c.grid_frames_ = c_grid_frames;
   c.descriptors_ = a.getStrings(g + "/descriptors");
   c.classes_ = a.getStrings(g + "/classes");
   for (const auto& d : c.descriptors_) {

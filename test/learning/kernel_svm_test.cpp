@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
 #include <random>
 
 #include "kdes/learning/feature_scaler.h"
@@ -164,6 +165,49 @@ TEST(KernelSVM, StratifiedFoldsAreSeededAndBalanced) {
     EXPECT_LE(*mx - *mn, 1) << "class " << c;
   }
   EXPECT_THROW(kdes::learning::stratifiedFolds(labels, 1, 0), std::invalid_argument);
+}
+
+TEST(KernelSVM, StratifiedSubsampleIsSeededProportionalAndKeepsEveryClass) {
+  // Five classes of very different sizes (1, 3, 50, 200, 746 samples), interleaved.
+  std::vector<int> labels;
+  const std::vector<std::pair<int, int>> sizes{{7, 1}, {3, 3}, {-2, 50}, {40, 200}, {5, 746}};
+  for (const auto& [c, n] : sizes)
+    for (int i = 0; i < n; ++i) labels.push_back(c);
+  std::mt19937 gen(3);
+  std::shuffle(labels.begin(), labels.end(), gen);
+  const std::size_t n = labels.size(), m = 100;
+  const auto s = kdes::learning::stratifiedSubsample(labels, m, 42);
+  ASSERT_EQ(s.size(), m);
+  EXPECT_TRUE(std::is_sorted(s.begin(), s.end()));
+  EXPECT_TRUE(std::adjacent_find(s.begin(), s.end()) == s.end());
+  EXPECT_GE(s.front(), 0);
+  EXPECT_LT(s.back(), static_cast<int>(n));
+  for (const auto& [c, nc] : sizes) {
+    int got = 0;
+    for (int i : s) got += labels[static_cast<std::size_t>(i)] == c;
+    // One each, and the other m - 5 shared in proportion to n_c - 1 (largest remainder).
+    const double share = 1.0 + static_cast<double>(m - 5) * (nc - 1) / static_cast<double>(n - 5);
+    EXPECT_GE(got, 1) << "class " << c;
+    EXPECT_LE(std::abs(got - share), 1.0) << "class " << c << ": " << got << " for a share of " << share;
+  }
+  EXPECT_EQ(s, kdes::learning::stratifiedSubsample(labels, m, 42));
+  EXPECT_NE(s, kdes::learning::stratifiedSubsample(labels, m, 43));
+  std::vector<int> all(n);
+  for (std::size_t i = 0; i < n; ++i) all[i] = static_cast<int>(i);
+  EXPECT_EQ(kdes::learning::stratifiedSubsample(labels, 0, 42), all);
+  EXPECT_EQ(kdes::learning::stratifiedSubsample(labels, n, 42), all);
+  EXPECT_EQ(kdes::learning::stratifiedSubsample(labels, n + 5, 42), all);
+  EXPECT_EQ(kdes::learning::stratifiedSubsample(labels, n - 1, 42).size(), n - 1);
+  EXPECT_EQ(kdes::learning::stratifiedSubsample(labels, 5, 42).size(), 5u);  // one per class
+  EXPECT_THROW(kdes::learning::stratifiedSubsample(labels, 4, 42), std::invalid_argument);
+  // Every sample of a class is reachable: over seeds, the singleton-free classes' picks vary.
+  std::vector<int> seen(n, 0);
+  for (std::uint64_t seed = 0; seed < 200; ++seed)
+    for (int i : kdes::learning::stratifiedSubsample(labels, 10, seed)) seen[static_cast<std::size_t>(i)] = 1;
+  for (std::size_t i = 0; i < n; ++i)
+    if (labels[i] == 3 || labels[i] == 7) {
+      EXPECT_TRUE(seen[i]) << "sample " << i << " never drawn";
+    }
 }
 
 TEST(KernelSVM, GridSearchFindsAGoodPairAndIgnoresThreadCount) {

@@ -18,6 +18,7 @@
 // captured into a TrainingReport (stderr only when verbose); "reaching max number of
 // iterations" sets converged = false.
 #include <Eigen/Core>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -132,6 +133,24 @@ class KernelSVM {
 /// \return labels.size() fold numbers.
 /// \throws std::invalid_argument when folds is out of range.
 std::vector<int> stratifiedFolds(const std::vector<int>& labels, int folds, std::uint64_t seed);
+
+/// \brief A seeded, class-stratified subsample of at most max_samples of the samples (the
+/// subset a (C, gamma) grid search runs on when the training set is large).
+///
+/// With K classes of n_c samples (N in all) and M = max_samples < N: every class keeps one
+/// sample, and the other M - K places are shared in proportion to n_c - 1 (largest
+/// remainder: floor(R (n_c - 1) / (N - K)) each, R = M - K, then one more to the classes of
+/// the largest fractional parts, ties to the earlier class in ascending label order).
+/// Each class's samples are chosen by a seeded shuffle (class c, in ascending label order,
+/// with core::deriveSeed(core::deriveSeed(seed, S), c), S a constant keeping the stream
+/// apart from stratifiedFolds' seeds); the result is ascending. Pure function of (labels, max_samples, seed).
+/// \param labels       one class label per sample.
+/// \param max_samples  the largest subsample; 0, or at least labels.size(), keeps every sample.
+/// \param seed         the subsample's seed.
+/// \return ascending sample indices: 0..N-1 when nothing is dropped.
+/// \throws std::invalid_argument when 0 < max_samples < the number of classes.
+std::vector<int> stratifiedSubsample(const std::vector<int>& labels, std::size_t max_samples,
+                                     std::uint64_t seed);
 
 /// \brief The cross-validated accuracies of a (C, gamma) grid and its best pair.
 struct GridSearchResult {

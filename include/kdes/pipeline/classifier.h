@@ -5,6 +5,8 @@
 //                        bias, one-vs-rest: the package's setting)
 //   covariance alone     standardised per dimension, then an RBF SVM (libsvm) whose C and
 //                        gamma are chosen by k-fold cross-validation on the training set
+//                        (on a seeded, class-stratified subsample of rbf_grid_frames of
+//                        it when it is larger), then trained once on every training frame
 //   several descriptors  each block transformed as above (EMK: power; covariance:
 //                        standardised), then each block scaled to unit L2 norm per frame
 //                        (block_normalization "l2", default) or left as is ("none", the
@@ -59,6 +61,14 @@ struct ClassifierParams {
   std::vector<double> Cs{1, 10, 100, 1000};  ///< covariance grid search
   std::vector<double> gammas{0.001, 0.01, 0.1, 1};
   int folds = 5;
+  /// Covariance alone: the (C, gamma) grid search runs on at most this many training frames,
+  /// a seeded class-stratified subsample (learning::stratifiedSubsample with `seed`), and
+  /// the SVM is then trained once on every frame; 0 = the grid on every frame. With at most
+  /// this many frames the grid sees every frame (the plain grid search's answer). The
+  /// grid's cost grows about quadratically with its frames (BENCHMARKS.md, "RBF SVM at
+  /// scale"). Stored in the model when it subsampled. libsvm's kernel cache of every fit is
+  /// kernel.cache_mb (per fold fit running at once; it bounds the cache, not a reservation).
+  std::size_t rbf_grid_frames = 4000;
   std::uint64_t seed = 1;
   int threads = 0;
   /// Weight of each block by descriptor name after the block normalisation (several
@@ -181,6 +191,7 @@ class ObjectClassifier {
   std::map<std::string, double> weights_;  ///< per descriptor used
   std::vector<ObjectClassifier> parts_;    ///< late fusion: one per descriptor, descriptors_ order
   std::map<std::string, double> scales_;   ///< late fusion: s_d
+  std::size_t grid_frames_ = 0;            ///< RBF: frames of the subsampled grid search (0 = every frame)
 };
 
 /// \brief Parses "spin=2,depth-lbp=0.5" into a weight map; each name must be one of `allowed`
