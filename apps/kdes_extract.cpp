@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   std::string root, out, descriptors = "depth", codebooks_from, on_error = "skip", export_fmt, shard, stage = "all",
                      config_file;
   int threads = 0, batch = 32;
+  bool object_only = false;
   app::DatasetFlags ds_flags;
   app.add_option("DATASET_DIR", root, "dataset root (category/instance/<frame files>) or a flat folder")->required();
   app.add_option("-o,--output", out, "output folder (features.h5, codebooks.h5, parts/)")->required();
@@ -43,6 +44,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"all", "codebooks", "features", "parts", "merge"}))
       ->capture_default_str();
   app.add_option("--config", config_file, "JSON (or .yaml/.yml YAML) file of parameters (defaults: the reference package's)");
+  app.add_flag("--object-only", object_only,
+               "describe the object only (depth and colour outside the mask missing, the crop cut to the "
+               "object): features of a frame and of its segmented point cloud (.pcd) then agree; "
+               "config key object_only.enabled (off: the whole crop, background included, as the package)");
   app.add_option("--batch", batch, "frames per part file (the unit of resumption)")->check(CLI::PositiveNumber);
   if (int rc = app::parse(app, argc, argv); rc >= 0) return rc;
 
@@ -60,6 +65,7 @@ int main(int argc, char** argv) {
   frames::Dataset dataset;
   try {
     if (!config_file.empty()) config = pipeline::loadConfigFile(config_file);
+    if (object_only) config.object_only.enabled = true;
     dataset = ds_flags.select(root, [](const std::string& m) { std::cerr << "kdes_extract: warning: not a frame file: " << m << "\n"; });
   } catch (const std::exception& e) {
     err(e.what());

@@ -46,7 +46,10 @@ int main(int argc, char** argv) {
     po.filter = ds_flags.filter;
     po.pcd_axes = pcd_axes;
     po.model_name = model_path;
-    const std::vector<eval::PredictionOutcome> outcomes = eval::predictInputs(rec, eval::predictionInputs(inputs, rec, po));
+    const std::vector<eval::PredictionInput> items = eval::predictionInputs(inputs, rec, po);
+    if (const std::string notice = eval::cloudScoreNotice(rec, items, model_path); !notice.empty())
+      std::cerr << "kdes_predict: notice: " << notice << "\n";
+    const std::vector<eval::PredictionOutcome> outcomes = eval::predictInputs(rec, items);
     int failed = 0;
     for (const auto& o : outcomes) {
       if (o.failed) {

@@ -29,7 +29,7 @@ std::vector<PredictionInput> predictionInputs(const std::vector<std::string>& pa
                        if (auto id = frames::parseFrameId(stem)) f.id = *id;
                        return f;
                      },
-                     frames::parseFrameId(stem)});
+                     frames::parseFrameId(stem), true});
   };
   for (const auto& in : paths) {
     std::error_code ec;
@@ -68,6 +68,19 @@ std::vector<PredictionInput> predictionInputs(const std::vector<std::string>& pa
     }
   }
   return items;
+}
+
+std::string cloudScoreNotice(const pipeline::Recognizer& rec, const std::vector<PredictionInput>& inputs,
+                             const std::string& model_name) {
+  const auto clouds = std::count_if(inputs.begin(), inputs.end(), [](const PredictionInput& i) { return i.cloud; });
+  if (clouds == 0 || rec.config().object_only.enabled) return "";
+  return model_name + " describes whole crops, background included (the default), and " +
+         (clouds == 1 ? std::string("the .pcd input holds") : std::to_string(clouds) + " .pcd inputs hold") +
+         " the object's points only: " + (clouds == 1 ? "its scores are" : "their scores are") +
+         " not comparable with those of the PNG frames of the same view (lower, even when the label is "
+         "right). For comparable scores, train a model that describes the object only: "
+         "kdes_extract DATASET -o FEATURES --object-only (config key object_only.enabled), then kdes_train "
+         "FEATURES --save-model MODEL";
 }
 
 void requireDescriptors(const pipeline::Recognizer& rec, const std::string& list,

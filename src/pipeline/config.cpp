@@ -10,6 +10,7 @@
 #include <set>
 #include <stdexcept>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "kdes/io/json_fields.h"
@@ -51,6 +52,11 @@ struct Writer {
     Writer w{sub};
     f(w);
     j[key] = sub;
+  }
+  // A group written only when `present` (a setting whose default is absent from the JSON).
+  template <class F>
+  void optionalGroup(const char* key, bool present, F&& f) {
+    if (present) group(key, std::forward<F>(f));
   }
 };
 
@@ -109,6 +115,10 @@ struct Reader {
     Reader r{j.at(key), path + key + ".", {}};
     f(r);
     r.finish();
+  }
+  template <class F>
+  void optionalGroup(const char* key, bool, F&& f) {
+    group(key, std::forward<F>(f));
   }
   void finish() const {
     for (auto it = j.begin(); it != j.end(); ++it)
@@ -251,6 +261,13 @@ void visitAll(V& v, PipelineConfig& c) {
   v.group("spin", [&](auto& s) { visit(s, c.spin); });
   v.group("covariance", [&](auto& s) { visit(s, c.covariance); });
   v.group("codebook", [&](auto& s) { visit(s, c.codebook); });
+  // Written only when enabled: the default configuration's JSON (and so every default
+  // store and model file) is what it was before the option existed.
+  v.optionalGroup("object_only", c.object_only.enabled, [&](auto& s) {
+    s("enabled", c.object_only.enabled);
+    s("margin", c.object_only.margin);
+    s("erosion", c.object_only.erosion);
+  });
   v.group("emk", [&](auto& s) {
     for (auto& entry : c.emk) {  // not a structured binding: C++17 lambdas cannot capture one (clang)
       auto& params = entry.second;
@@ -311,6 +328,12 @@ PipelineConfig configFromJson(const nlohmann::json& j) {
   Reader r{j, "", {}};
   visitAll(r, c);
   r.finish();
+  if (c.object_only.margin < 0 || c.object_only.margin > 256)
+    throw std::invalid_argument("config: object_only.margin: value " + std::to_string(c.object_only.margin) +
+                                " is not in 0..256 (pixels)");
+  if (c.object_only.erosion < 0 || c.object_only.erosion > 16)
+    throw std::invalid_argument("config: object_only.erosion: value " + std::to_string(c.object_only.erosion) +
+                                " is not in 0..16 (pixels)");
   return c;
 }
 

@@ -15,6 +15,7 @@
 #include "kdes/features/size_kdes.h"
 #include "kdes/features/spin_kdes.h"
 #include "kdes/features/to_local_descriptors.h"
+#include "kdes/frames/object_only.h"
 #include "kdes/geometry/back_projection.h"
 #include "kdes/pooling/kmeans.h"
 #include "kdes/pooling/serialization.h"
@@ -140,7 +141,12 @@ LocalExtractor::~LocalExtractor() = default;
 LocalExtractor::LocalExtractor(LocalExtractor&&) noexcept = default;
 LocalExtractor& LocalExtractor::operator=(LocalExtractor&&) noexcept = default;
 
-FrameDescriptors LocalExtractor::extract(const frames::RGBDFrame& frame) const {
+FrameDescriptors LocalExtractor::extract(const frames::RGBDFrame& input) const {
+  // Object only: every descriptor sees the object's pixels in a crop of its box (a frame
+  // and a segmented cloud of the same view then give the same descriptors).
+  const frames::RGBDFrame object =
+      config_.object_only.enabled ? frames::objectOnlyFrame(input, config_.object_only.margin, config_.object_only.erosion) : frames::RGBDFrame();
+  const frames::RGBDFrame& frame = config_.object_only.enabled ? object : input;
   FrameDescriptors out;
   const std::string who = frame.id.name();
   auto needColor = [&](DescriptorType t) {
@@ -361,6 +367,7 @@ std::string codebookMismatch(const nlohmann::json& stored, const std::vector<Des
     compare(name, nlohmann::json::json_pointer("/" + name));
     compare(name, nlohmann::json::json_pointer("/codebook"));
     compare(name, nlohmann::json::json_pointer("/emk/" + name));
+    compare(name, nlohmann::json::json_pointer("/object_only"));
     if (needsCloud(t)) {
       compare(name, nlohmann::json::json_pointer("/intrinsics"));
       compare(name, nlohmann::json::json_pointer("/seed"));

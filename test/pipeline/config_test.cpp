@@ -170,3 +170,18 @@ TEST(Config, YamlFilesAreTheSameConfigAsTheirJson) {
   EXPECT_NE(errorOfFile("bad.yaml", "a: 1\na: 2\n").find("key 'a' appears twice in one mapping (line 2)"),
             std::string::npos);
 }
+
+// object_only: off by default and then absent from the JSON (default stores and models keep
+// their bytes); written when enabled, read back, a bad margin named.
+TEST(Config, ObjectOnlyIsAbsentByDefaultAndRecordedWhenEnabled) {
+  EXPECT_FALSE(PipelineConfig().object_only.enabled);
+  EXPECT_FALSE(toJson(PipelineConfig()).contains("object_only"));
+  const PipelineConfig c = configFromJson(json::parse(R"({"object_only":{"enabled":true,"margin":4}})"));
+  EXPECT_TRUE(c.object_only.enabled);
+  EXPECT_EQ(c.object_only.margin, 4);
+  EXPECT_EQ(toJson(c)["object_only"], json::parse(R"({"enabled":true,"margin":4})"));
+  EXPECT_EQ(toJson(configFromJson(toJson(c))), toJson(c));
+  EXPECT_EQ(configFromJson(json::parse(R"({"object_only":{"enabled":true}})")).object_only.margin, 8);
+  EXPECT_NE(errorOf(R"({"object_only":{"margin":-1}})").find("object_only.margin"), std::string::npos);
+  EXPECT_NE(errorOf(R"({"object_only":{"enable":true}})").find("object_only.enable"), std::string::npos);
+}

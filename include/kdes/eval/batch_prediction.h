@@ -28,6 +28,7 @@ struct PredictionInput {
   std::string name;                     ///< the frame's id, or the .pcd file's stem
   std::function<frames::RGBDFrame()> load;  ///< reads the frame (throws when it cannot)
   std::optional<frames::FrameId> id;  ///< parsed from the name: the label --evaluate compares with
+  bool cloud = false;                 ///< a .pcd cloud (the object's points only)
 };
 
 /// \brief How predictionInputs() selects and reads its inputs.
@@ -52,6 +53,17 @@ struct PredictionInputOptions {
 std::vector<PredictionInput> predictionInputs(const std::vector<std::string>& paths,
                                               const pipeline::Recognizer& rec,
                                               const PredictionInputOptions& options);
+
+/// \brief The notice kdes_predict prints when `inputs` hold .pcd clouds and the recogniser
+/// describes whole crops (its configuration's object_only is off): a dataset .pcd holds the
+/// object's points only, without the background the training crops had, so its scores are
+/// not comparable with those of the PNG frames of the same view; it says how to train an
+/// object-only model. Empty when no input is a cloud or the model describes the object only.
+/// \param rec the recogniser.
+/// \param inputs what predictionInputs() returned.
+/// \param model_name names the recogniser in the notice.
+std::string cloudScoreNotice(const pipeline::Recognizer& rec, const std::vector<PredictionInput>& inputs,
+                             const std::string& model_name);
 
 /// \brief Checks that the recogniser uses exactly the descriptors of `list` (kdes_predict --descriptors).
 /// \param rec the recogniser.

@@ -83,6 +83,18 @@ struct CodebookParams {
   std::uint64_t seed = 1;
 };
 
+/// \brief Describing the object only (frames::objectOnlyFrame before every descriptor): depth
+/// and colour outside the mask become missing and the crop is cut to the object's box plus
+/// `margin`, so a frame and a segmented point cloud of the same view (a dataset .pcd) give
+/// nearly the same features. Off by default: the package describes the whole crop, background
+/// included. Recorded in the configuration (key "object_only") only when enabled, so
+/// stores and models made with the default keep their bytes.
+struct ObjectOnlyParams {
+  bool enabled = false;  ///< false: the whole crop (package)
+  int margin = 8;        ///< missing pixels around the object's box (one grid step)
+  int erosion = 1;       ///< boundary pixels removed from the silhouette (frames::objectOnlyFrame)
+};
+
 /// \brief Every parameter of a recogniser; its JSON form is toJson() / configFromJson().
 struct PipelineConfig {
   image::GradientKDESParams depth_gradient, rgb_gradient;
@@ -93,6 +105,7 @@ struct PipelineConfig {
   SpinParams spin;
   CovarianceParams covariance;
   CodebookParams codebook;
+  ObjectOnlyParams object_only;  ///< describe the object only (off: the package's whole crop)
   std::map<DescriptorType, pooling::EMKParams> emk;  ///< per pooled descriptor (package gammas)
   double power = 0.3;           ///< sign(x)|x|^power before the linear SVM (package)
   geometry::Intrinsics intrinsics;
