@@ -179,9 +179,10 @@ TEST(Config, ObjectOnlyIsAbsentByDefaultAndRecordedWhenEnabled) {
   const PipelineConfig c = configFromJson(json::parse(R"({"object_only":{"enabled":true,"margin":4}})"));
   EXPECT_TRUE(c.object_only.enabled);
   EXPECT_EQ(c.object_only.margin, 4);
-  EXPECT_EQ(toJson(c)["object_only"], json::parse(R"({"enabled":true,"margin":4})"));
+  EXPECT_EQ(toJson(c)["object_only"], json::parse(R"({"enabled":true,"margin":4,"erosion":1})"));
   EXPECT_EQ(toJson(configFromJson(toJson(c))), toJson(c));
   EXPECT_EQ(configFromJson(json::parse(R"({"object_only":{"enabled":true}})")).object_only.margin, 8);
   EXPECT_NE(errorOf(R"({"object_only":{"margin":-1}})").find("object_only.margin"), std::string::npos);
+  EXPECT_NE(errorOf(R"({"object_only":{"erosion":17}})").find("object_only.erosion"), std::string::npos);
   EXPECT_NE(errorOf(R"({"object_only":{"enable":true}})").find("object_only.enable"), std::string::npos);
 }
