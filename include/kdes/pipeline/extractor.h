@@ -7,8 +7,11 @@
 // organized cloud of the whole crop (metres, NaN where no reading, as the reference
 // package uses it) feeds size, kpca and spin (spin with normals from the configured
 // estimator); the colour crop feeds rgb-gradient, rgb-lbp and color; covariance uses the
-// frame itself (mask, colour, depth). Every step is deterministic; objects are safe to
-// share between threads (compute() keeps no state).
+// frame itself (mask, colour, depth). With `object_only` enabled, the frame is first
+// reduced to the object (frames::objectOnlyFrame: background depth and colour missing,
+// the crop cut to the object's box), as a frame projected from a segmented cloud is.
+// Every step is deterministic; objects are safe to share between threads (compute()
+// keeps no state).
 #include <map>
 #include <memory>
 #include <string>
