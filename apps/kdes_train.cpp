@@ -77,6 +77,11 @@ int main(int argc, char** argv) {
   app.add_option("--merge-trials", merge_trials,
                  "merge the --json files of --only-trial runs into the metrics (--json) and report (--report) "
                  "one run over every split writes");
+  o.memory_limit = "auto";
+  app.add_option("--memory-limit", o.memory_limit,
+                 "memory budget: SIZE (512M, 4G, bytes; K/M/G binary) or auto (80 % of MemAvailable); a run whose "
+                 "in-memory estimate exceeds it trains and scores out of core, from the store in row blocks")
+      ->capture_default_str();
   app.add_option("--linear-svm", linear_svm,
                  "who solves the linear SVM (-s 1 -c 10): in-place (kdes, on the float features, liblinear's path), in-place-parallel (classes in parallel, own seeded orders) or liblinear")
       ->check(CLI::IsMember({"in-place", "in-place-parallel", "liblinear"}))
@@ -108,6 +113,7 @@ int main(int argc, char** argv) {
   o.notice = err;
   return app::exitCodeOf("kdes_train", [&] {
     eval::StoreTraining run = eval::openStoreTraining(o);
+    std::cerr << run.training_path << "\n";
     if (!o.protocol.empty()) writeResults(eval::evaluateStore(run), json_file, report_dir);
     if (!run.model_path.empty()) {
       const eval::TrainedModel m = eval::trainStoreModel(run);

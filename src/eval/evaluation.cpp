@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "kdes/eval/plots.h"
+#include "kdes/pipeline/store_design_blocks.h"
 #include "kdes/io/atomic_file.h"
 #include "kdes/frames/dataset.h"
 
@@ -45,12 +46,44 @@ std::string pct(double v) {
 
 std::string pctSd(const MeanSd& m) { return m.n > 1 ? pct(m.mean) + " +- " + pct(m.sd) : pct(m.mean); }
 
+// Out of core: the store file and its rows per block (EvaluationOptions::blocks_from).
+struct BlockSource {
+  const pipeline::FeatureStoreReader* reader = nullptr;
+  long block_rows = 0;
+};
+
+// Trains `clf` (already prepareDesign()ed or not) on the store rows `rows` out of core.
+void fitFromBlocks(pipeline::ObjectClassifier& clf, const BlockSource& src, const std::vector<int>& rows,
+                   const std::vector<std::string>& descs, const std::vector<std::string>& labels) {
+  clf.prepareDesign(descs);
+  pipeline::StoreDesignBlocks blocks(*src.reader, clf, rows, src.block_rows);
+  clf.fitBlocks(blocks, descs, labels);
+}
+
+// The predictions of a trained `clf` for the store rows `rows`, scored block by block.
+std::vector<std::string> predictFromBlocks(const pipeline::ObjectClassifier& clf, const BlockSource& src,
+                                           const std::vector<int>& rows) {
+  std::vector<std::string> out;
+  if (rows.empty()) return out;
+  pipeline::StoreDesignBlocks blocks(*src.reader, clf, rows, src.block_rows);
+  Eigen::MatrixXf D;
+  for (std::size_t b = 0; b < blocks.blocks(); ++b) {
+    blocks.read(b, D);
+    std::vector<int> all(static_cast<std::size_t>(D.cols()));
+    for (std::size_t k = 0; k < all.size(); ++k) all[k] = static_cast<int>(k);
+    const auto p = clf.predictDesign(D, all);
+    out.insert(out.end(), p.begin(), p.end());
+  }
+  return out;
+}
+
 // Trains and tests one method on every split.
-// With `design` (a takeDesign() matrix of every frame over descs), on its columns.
+// With `design` (a takeDesign() matrix of every frame over descs), on its columns; with
+// `blocks` (out of core), from the store file block by block.
 MethodResult runMethod(const pipeline::FeatureStore& store, const std::vector<std::string>& descs,
                        const std::vector<Split>& splits, LabelKind label, const std::vector<std::string>& classes,
                        const pipeline::ClassifierParams& params, bool train_cv,
-                       const Eigen::MatrixXf* design = nullptr) {
+                       const Eigen::MatrixXf* design = nullptr, const BlockSource* blocks = nullptr) {
   MethodResult r;
   r.name = methodName(descs);
   r.descriptors = descs;
@@ -70,7 +103,8 @@ MethodResult runMethod(const pipeline::FeatureStore& store, const std::vector<st
     std::vector<frames::FrameId> train_frames;
     for (int i : s.train) train_frames.push_back(store.frames[i]);
     pipeline::ObjectClassifier clf(params);
-    if (design) clf.fitDesign(*design, s.train, descs, ytr);
+    if (blocks) fitFromBlocks(clf, *blocks, s.train, descs, ytr);
+    else if (design) clf.fitDesign(*design, s.train, descs, ytr);
     else clf.fitColumns(store.features, s.train, descs, ytr, validationGroups(train_frames, label));  // no copy of the training frames
     if (descs.size() > 1) r.block_weights.push_back(clf.blockWeights());
     if (train_cv) {  // folds by video inside the training frames; the test frames are not touched
@@ -93,9 +127,12 @@ MethodResult runMethod(const pipeline::FeatureStore& store, const std::vector<st
           }
         if (std::set<std::string>(ytr2.begin(), ytr2.end()).size() < 2) continue;
         pipeline::ObjectClassifier inner(params);
-        if (design) inner.fitDesign(*design, tr, descs, ytr2);
+        if (blocks) fitFromBlocks(inner, *blocks, tr, descs, ytr2);
+        else if (design) inner.fitDesign(*design, tr, descs, ytr2);
         else inner.fitColumns(store.features, tr, descs, ytr2, g2);
-        const auto p = design ? inner.predictDesign(*design, va) : inner.predict(columns(store, descs, va));
+        const auto p = blocks   ? predictFromBlocks(inner, *blocks, va)
+                       : design ? inner.predictDesign(*design, va)
+                                : inner.predict(columns(store, descs, va));
         for (std::size_t k = 0; k < p.size(); ++k) correct += p[k] == yva[k];
         total += static_cast<long>(p.size());
       }
@@ -103,7 +140,9 @@ MethodResult runMethod(const pipeline::FeatureStore& store, const std::vector<st
     }
     for (const auto& n : clf.notes())
       if (std::find(r.notes.begin(), r.notes.end(), n) == r.notes.end() && r.notes.size() < 20) r.notes.push_back(n);
-    const auto pred = design ? clf.predictDesign(*design, s.test) : clf.predict(columns(store, descs, s.test));
+    const auto pred = blocks   ? predictFromBlocks(clf, *blocks, s.test)
+                      : design ? clf.predictDesign(*design, s.test)
+                               : clf.predict(columns(store, descs, s.test));
     const Confusion c = confusion(classes, yte, pred);
     r.confusion.counts += c.counts;
     r.accuracy.push_back(c.accuracy());
@@ -128,15 +167,36 @@ EvaluationReport evaluateStore(const pipeline::FeatureStore& store, pipeline::Fe
   const auto t0 = std::chrono::steady_clock::now();
   auto log = opt.log ? opt.log : [](const std::string&) {};
   if (store.size() == 0) throw std::invalid_argument("the feature store holds no frames");
+  BlockSource src{opt.blocks_from, opt.block_rows};
+  const BlockSource* blocks = src.reader ? &src : nullptr;
+  if (blocks && src.block_rows < 1) throw std::invalid_argument("out of core: a block holds at least one row");
+  std::vector<std::string> stored;
+  if (blocks) stored = src.reader->descriptors();
+  else
+    for (const auto& [name, m] : store.features) stored.push_back(name);
   std::vector<std::string> descs = opt.descriptors;
-  if (descs.empty())
-    for (const auto& [name, m] : store.features) descs.push_back(name);
+  if (descs.empty()) descs = stored;
   for (const auto& d : descs)
-    if (!store.features.count(d)) {
+    if (std::find(stored.begin(), stored.end(), d) == stored.end()) {
       std::string have;
-      for (const auto& [name, m] : store.features) have += (have.empty() ? "" : ", ") + name;
+      for (const auto& name : stored) have += (have.empty() ? "" : ", ") + name;
       throw std::invalid_argument("the feature store has no descriptor \"" + d + "\" (it has: " + have + ")");
     }
+  if (blocks) {
+    if (src.reader->metadata().frames != store.frames)
+      throw std::invalid_argument("out of core: the frames given are not the store file's");
+    const pipeline::ObjectClassifier probe(opt.classifier);
+    auto check = [&](const std::vector<std::string>& m) {
+      if (!probe.fixedDesign(m))
+        throw std::invalid_argument("out of core: " + methodName(m) +
+                                    " has no fixed design matrix (a covariance block, automatic block weights or late "
+                                    "fusion need the features in memory)");
+    };
+    if (opt.protocol != "greedy")
+      for (const auto& d : descs) check({d});
+    if (opt.combine && descs.size() > 1) check(descs);
+    if (opt.protocol == "greedy") check(descs);
+  }
   EvaluationReport rep;
   rep.protocol = opt.protocol;
   rep.failed_frames = store.failed_frames;
@@ -165,21 +225,21 @@ EvaluationReport evaluateStore(const pipeline::FeatureStore& store, pipeline::Fe
 
   if (!greedy) {
     for (const auto& d : descs) {
-      rep.results.push_back(runMethod(store, {d}, rep.splits, rep.label, classes, opt.classifier, opt.train_cv));
+      rep.results.push_back(runMethod(store, {d}, rep.splits, rep.label, classes, opt.classifier, opt.train_cv, nullptr, blocks));
       log("  " + d + ": " + pctSd(rep.results.back().summary) + " %" +
           (opt.train_cv ? " (training cv " + pctSd(rep.results.back().train_cv_summary) + " %)" : ""));
     }
     if (opt.combine && descs.size() > 1) {
       Eigen::MatrixXf design;
       pipeline::ObjectClassifier builder(opt.classifier);
-      const bool one_matrix = release && builder.fixedDesign(descs);
+      const bool one_matrix = !blocks && release && builder.fixedDesign(descs);
       if (one_matrix) {
         design = builder.takeDesign(*release, descs);
         log("  " + methodName(descs) + ": one design matrix of " + std::to_string(design.rows()) + " x " +
             std::to_string(design.cols()) + " built in place of the store's blocks");
       }
       rep.results.push_back(runMethod(store, descs, rep.splits, rep.label, classes, opt.classifier, opt.train_cv,
-                                      one_matrix ? &design : nullptr));
+                                      one_matrix ? &design : nullptr, blocks));
       log("  " + rep.results.back().name + ": " + pctSd(rep.results.back().summary) + " %" +
           (opt.train_cv ? " (training cv " + pctSd(rep.results.back().train_cv_summary) + " %)" : ""));
       for (std::size_t i = 0; i < rep.results.back().block_weights.size(); ++i)
@@ -193,7 +253,7 @@ EvaluationReport evaluateStore(const pipeline::FeatureStore& store, pipeline::Fe
       for (const auto& d : left) {
         std::vector<std::string> trial = chosen;
         trial.push_back(d);
-        MethodResult r = runMethod(store, trial, rep.splits, rep.label, classes, opt.classifier, opt.train_cv);
+        MethodResult r = runMethod(store, trial, rep.splits, rep.label, classes, opt.classifier, opt.train_cv, nullptr, blocks);
         if (r.summary.mean > best.summary.mean) best = std::move(r);
       }
       const std::string added = best.descriptors.back();
@@ -204,6 +264,11 @@ EvaluationReport evaluateStore(const pipeline::FeatureStore& store, pipeline::Fe
       log("  greedy step " + std::to_string(chosen.size()) + ": + " + added + " -> " + pctSd(best.summary) + " %");
       rep.results.push_back(std::move(best));
     }
+  }
+  if (blocks) {
+    rep.block_rows = src.block_rows;
+    const long n = static_cast<long>(store.size());
+    rep.row_blocks = static_cast<std::size_t>((n + src.block_rows - 1) / src.block_rows);
   }
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return rep;
@@ -258,6 +323,10 @@ nlohmann::json toJson(const EvaluationReport& r) {
       j["greedy"].push_back({{"added", r.greedy_order[i]}, {"mean", r.greedy_accuracy[i].mean}, {"sd", r.greedy_accuracy[i].sd}});
   }
   j["failed_frames"] = r.failed_frames;
+  if (r.block_rows > 0) {
+    j["training"] = {{"path", "out-of-core"}, {"block_rows", r.block_rows}, {"row_blocks", r.row_blocks}};
+    if (r.memory_budget > 0) j["training"]["memory_budget"] = r.memory_budget;
+  }
   if (r.only_split != 0 && r.splits.size() == 1)
     j["only_trial"] = {{"index", r.only_split}, {"of", r.split_count}, {"train", r.splits[0].train},
                        {"test", r.splits[0].test}};

@@ -4,10 +4,12 @@
 #include <filesystem>
 #include <utility>
 
+#include "kdes/eval/memory_budget.h"
 #include "kdes/eval/training.h"
 #include "kdes/io/atomic_file.h"
 #include "kdes/pipeline/config.h"
 #include "kdes/pipeline/descriptor_set.h"
+#include "kdes/pipeline/store_design_blocks.h"
 #include "kdes/version.h"
 
 namespace fs = std::filesystem;
@@ -89,6 +91,35 @@ StoreTraining settle(pipeline::FeatureStore store, const std::string& store_path
   return run;
 }
 
+std::string thousands(std::uint64_t v) {
+  std::string s = std::to_string(v);
+  for (int i = static_cast<int>(s.size()) - 3; i > 0; i -= 3) s.insert(static_cast<std::size_t>(i), ",");
+  return s;
+}
+
+/// The label kinds a run trains on (its protocol's, and the model's).
+std::vector<LabelKind> runLabels(const StoreTrainingOptions& o, bool with_model) {
+  std::vector<LabelKind> kinds;
+  if (!o.protocol.empty())
+    kinds.push_back(o.protocol == "greedy" ? parseLabelKind(o.label.empty() ? "category" : o.label)
+                                           : protocolLabel(parseProtocol(o.protocol)));
+  if (with_model)
+    kinds.push_back(o.label.empty() ? (kinds.empty() ? LabelKind::Category : kinds.front()) : parseLabelKind(o.label));
+  return kinds;
+}
+
+/// The methods a run trains (each descriptor alone with a protocol, the combination with
+/// --combine or a model of several descriptors).
+std::vector<std::vector<std::string>> runMethods(const StoreTrainingOptions& o, const std::vector<std::string>& chosen,
+                                                 bool with_model) {
+  std::vector<std::vector<std::string>> m;
+  if (!o.protocol.empty())
+    for (const auto& d : chosen) m.push_back({d});
+  if ((o.combine || with_model || o.protocol == "greedy") && chosen.size() > 1) m.push_back(chosen);
+  if (with_model && chosen.size() == 1 && m.empty()) m.push_back(chosen);
+  return m;
+}
+
 }  // namespace
 
 StoreTraining openStoreTraining(const StoreTrainingOptions& options) {
@@ -100,16 +131,76 @@ StoreTraining openStoreTraining(const StoreTrainingOptions& options) {
         ": no feature store (run kdes_extract first; an unfinished sharded run has none yet)");
   // The store is opened (archive, frames, failures, config checked) before the options are
   // checked against it; only the chosen descriptors' matrices are then read.
-  std::vector<std::string> chosen;
-  pipeline::FeatureStore store;
-  {
-    const pipeline::FeatureStoreReader reader(store_path.string());
-    chosen = chooseDescriptors(options.descriptors, reader.descriptors(), reader.metadata().config,
-                               store_path.string());
-    store =
-        reader.load(chosen);  // every run (protocols, greedy, --combine, the model) uses only these
+  const std::uint64_t limit = parseMemoryLimit(options.memory_limit);
+  auto reader = std::make_shared<const pipeline::FeatureStoreReader>(store_path.string());
+  std::vector<std::string> chosen = chooseDescriptors(options.descriptors, reader->descriptors(),
+                                                      reader->metadata().config, store_path.string());
+  // What the in-memory path needs, against the budget.
+  const pipeline::FeatureStore& meta = reader->metadata();
+  const bool with_model = options.protocol.empty() || !options.model_path.empty();
+  std::vector<Eigen::Index> dims;
+  for (const auto& d : chosen) dims.push_back(reader->dim(d));
+  int classes = 2;
+  std::vector<LabelKind> kinds;
+  try {  // a bad protocol or label name is reported where it always was (evaluateStore, trainStoreModel)
+    kinds = runLabels(options, with_model);
+  } catch (const std::invalid_argument&) {
+    kinds = {LabelKind::Instance};
   }
-  return settle(std::move(store), store_path.string(), std::move(chosen), options);
+  for (const LabelKind k : kinds) {
+    std::vector<std::string> names;
+    for (const auto& f : meta.frames) names.push_back(labelOf(f, k));
+    std::sort(names.begin(), names.end());
+    classes = std::max(classes, static_cast<int>(std::unique(names.begin(), names.end()) - names.begin()));
+  }
+  const std::uint64_t budget = limit > 0 ? limit : autoMemoryBudget();
+  const std::uint64_t need = inMemoryTrainingBytes(meta.size(), dims, classes, with_model);
+  const std::string budget_text = formatBytes(budget) + (limit > 0 ? "" : " (auto: 80 % of the available memory)");
+  if (need <= budget || meta.size() == 0) {
+    pipeline::FeatureStore store = reader->load(chosen);  // every run uses only these
+    StoreTraining run = settle(std::move(store), store_path.string(), std::move(chosen), options);
+    run.memory_budget = budget;
+    run.in_memory_bytes = need;
+    run.training_path = "training in memory (" + formatBytes(need) + " of a " + budget_text + " budget)";
+    return run;
+  }
+  // Out of core: every method must have a fixed design matrix.
+  {
+    StoreTraining probe_run = settle(meta, store_path.string(), chosen, options);
+    const pipeline::ObjectClassifier probe(probe_run.classifier);
+    for (const auto& m : runMethods(options, chosen, with_model))
+      if (!probe.fixedDesign(m))
+        throw std::invalid_argument(
+            store_path.string() + ": the run needs about " + formatBytes(need) + " in memory, more than the " +
+            "--memory-limit budget of " + budget_text + ", and out of core trains only linear SVMs on fixed design " +
+            "matrices: not a covariance block, --block-weights auto or --combination late-fusion (raise " +
+            "--memory-limit or choose fewer descriptors)");
+  }
+  std::uint64_t total_dim = 0;
+  for (const Eigen::Index d : dims) total_dim += static_cast<std::uint64_t>(d);
+  const std::uint64_t fixed = learning::blockedDualCDStateBytes(total_dim, classes, meta.size(),
+                                                                options.classifier.linear.bias >= 0);
+  const std::uint64_t per_row = pipeline::StoreDesignBlocks::bytesPerRow(dims);
+  if (budget < fixed + per_row)
+    throw std::invalid_argument("--memory-limit " + formatBytes(budget) +
+                                " is too small for even one row block: training out of core needs at least " +
+                                formatBytes(fixed + per_row) + " (" + std::to_string(fixed + per_row) +
+                                " bytes: the solver's state " + formatBytes(fixed) + " and one row of " +
+                                formatBytes(per_row) + "); in memory it would need " + formatBytes(need));
+  const long n = static_cast<long>(meta.size());
+  const long rows = static_cast<long>(std::min<std::uint64_t>((budget - fixed) / per_row, static_cast<std::uint64_t>(n)));
+  // Row reads are not checksummed: each chosen descriptor is verified once, streamed.
+  for (const auto& d : chosen) reader->verify(d, rows);
+  StoreTraining run = settle(meta, store_path.string(), std::move(chosen), options);
+  run.memory_budget = budget;
+  run.in_memory_bytes = need;
+  run.blocks_from = reader;
+  run.block_rows = rows;
+  run.row_blocks = static_cast<std::size_t>((n + rows - 1) / rows);
+  run.training_path = "training out of core: " + thousands(run.row_blocks) + " row block" +
+                      (run.row_blocks == 1 ? "" : "s") + " of " + thousands(static_cast<std::uint64_t>(rows)) +
+                      " rows (budget " + budget_text + "; in memory it would need " + formatBytes(need) + ")";
+  return run;
 }
 
 StoreTraining storeTraining(pipeline::FeatureStore store, const std::string& store_path,
@@ -137,6 +228,13 @@ EvaluationReport evaluateStore(StoreTraining& run) {
   eo.train_cv = o.train_cv;
   eo.only_split = o.only_split;
   eo.log = o.log;
+  if (run.blocks_from) {  // out of core: from the store file, block by block
+    eo.blocks_from = run.blocks_from.get();
+    eo.block_rows = run.block_rows;
+    EvaluationReport rep = evaluate(run.store, eo);
+    rep.memory_budget = run.memory_budget;
+    return rep;
+  }
   // Without a model to train afterwards the store's features may be consumed: the
   // combination then trains on one design matrix built in their place (half the memory).
   return run.model_path.empty() ? evaluate(std::move(run.store), eo) : evaluate(run.store, eo);
@@ -161,8 +259,9 @@ TrainedModel trainStoreModel(StoreTraining& run) {
                {"kdes_version", std::string("kdes ") + KDES_VERSION_STRING}};
   if (!o.protocol.empty()) to.record["evaluated_with"] = o.protocol;
   to.log = o.notice;
-  TrainedModel out{trainRecognizer(run.store, run.codebooks_path, to), label, run.store.size(),
-                   run.model_path};
+  TrainedModel out{run.blocks_from ? trainRecognizerBlocks(*run.blocks_from, run.block_rows, run.codebooks_path, to)
+                                   : trainRecognizer(run.store, run.codebooks_path, to),
+                   label, run.store.size(), run.model_path};
   if (!out.path.empty()) out.recognizer.save(out.path);
   return out;
 }

@@ -5,6 +5,7 @@
 
 #include <H5Cpp.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <mutex>
@@ -331,6 +332,43 @@ void ArchiveReader::readMatrix(const std::string& name, float* out, long rows, l
   }
   detail::ArchiveHash h = detail::entryChecksumPrefix(name, e.kind, e.shape, file_->version);
   h.update(out, bytes);
+  checkSum(path_, name, h.digest(), e.checksum);
+}
+
+void ArchiveReader::readMatrixRows(const std::string& name, long rows, long cols, long first, long count,
+                                   float* out) const {
+  if (rows < 0 || cols < 0)
+    throw std::invalid_argument("ArchiveReader::readMatrixRows: '" + name + "' needs its exact shape");
+  if (first < 0 || count < 0 || first + count > rows)
+    throw std::invalid_argument("ArchiveReader::readMatrixRows: rows " + std::to_string(first) + " + " +
+                                std::to_string(count) + " are outside the " + std::to_string(rows) + " rows of '" +
+                                name + "'");
+  matrixInfo(name, EK::MatrixF32, rows, cols);
+  if (count == 0 || cols == 0) return;
+  std::lock_guard<std::mutex> lock(detail::hdf5Mutex());
+  try {
+    const H5::DataSet ds = file_->file.openDataSet(name);
+    H5::DataSpace fspace = ds.getSpace();
+    const hsize_t start[2] = {static_cast<hsize_t>(first), 0};
+    const hsize_t size[2] = {static_cast<hsize_t>(count), static_cast<hsize_t>(cols)};
+    fspace.selectHyperslab(H5S_SELECT_SET, size, start);
+    ds.read(out, H5::PredType::NATIVE_FLOAT, H5::DataSpace(2, size), fspace);
+  } catch (const H5::Exception& ex) {
+    detail::throwUnreadable(path_, ex);
+  }
+}
+
+void ArchiveReader::verifyMatrix(const std::string& name, long rows, long cols, long rows_per_read,
+                                 float* buffer) const {
+  if (rows < 0 || cols < 0 || rows_per_read < 1)
+    throw std::invalid_argument("ArchiveReader::verifyMatrix: '" + name + "' needs its exact shape and a buffer");
+  const EntryInfo& e = matrixInfo(name, EK::MatrixF32, rows, cols);
+  detail::ArchiveHash h = detail::entryChecksumPrefix(name, e.kind, e.shape, file_->version);
+  for (long first = 0; first < rows; first += rows_per_read) {
+    const long count = std::min(rows_per_read, rows - first);
+    readMatrixRows(name, rows, cols, first, count, buffer);
+    h.update(buffer, static_cast<std::size_t>(count) * static_cast<std::size_t>(cols) * sizeof(float));
+  }
   checkSum(path_, name, h.digest(), e.checksum);
 }
 

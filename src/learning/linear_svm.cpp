@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "kdes/learning/blocked_dual_cd_svm.h"
 #include "kdes/learning/dual_cd_svm.h"
 #include "library_calls.h"
 #include "sparse_nodes.h"
@@ -24,6 +25,8 @@ std::string linearImplementationName(LinearImplementation impl) {
       return "in-place";
     case LinearImplementation::InPlaceParallel:
       return "in-place-parallel";
+    case LinearImplementation::OutOfCore:
+      return "out-of-core";
   }
   throw std::invalid_argument("unknown linear SVM implementation " + std::to_string(static_cast<int>(impl)));
 }
@@ -32,8 +35,9 @@ LinearImplementation parseLinearImplementation(const std::string& name) {
   if (name == "liblinear") return LinearImplementation::Liblinear;
   if (name == "in-place") return LinearImplementation::InPlace;
   if (name == "in-place-parallel") return LinearImplementation::InPlaceParallel;
+  if (name == "out-of-core") return LinearImplementation::OutOfCore;
   throw std::invalid_argument("linear SVM implementation \"" + name +
-                              "\" is not one this kdes has (liblinear, in-place, in-place-parallel)");
+                              "\" is not one this kdes has (liblinear, in-place, in-place-parallel, out-of-core)");
 }
 
 double defaultLinearEps(LinearSolver solver) {
@@ -61,7 +65,8 @@ LinearSVM::LinearSVM(LinearSVMParams params) : params_(params) {
   if (params_.eps < 0) throw std::invalid_argument("LinearSVM: eps must be >= 0");
   if (params_.implementation != LinearImplementation::Liblinear &&
       params_.implementation != LinearImplementation::InPlace &&
-      params_.implementation != LinearImplementation::InPlaceParallel)
+      params_.implementation != LinearImplementation::InPlaceParallel &&
+      params_.implementation != LinearImplementation::OutOfCore)
     throw std::invalid_argument("LinearSVM: unknown implementation " +
                                 std::to_string(static_cast<int>(params_.implementation)));
   if (params_.implementation != LinearImplementation::Liblinear &&
@@ -77,6 +82,8 @@ const TrainingReport& LinearSVM::fit(const Eigen::MatrixXf& X, const std::vector
 const TrainingReport& LinearSVM::fit(const Eigen::MatrixXf& X, const std::vector<Eigen::Index>& columns,
                                      const std::vector<int>& labels) {
   detail::checkTrainingData("LinearSVM::fit", X, columns, labels);
+  if (params_.implementation == LinearImplementation::OutOfCore)
+    throw std::invalid_argument("LinearSVM::fit: the out-of-core implementation trains on blocks (fitBlocks)");
   if (params_.implementation != LinearImplementation::Liblinear) return fitInPlace(X, columns, labels);
   std::vector<feature_node> nodes;
   std::vector<feature_node*> rows;
@@ -125,30 +132,66 @@ const TrainingReport& LinearSVM::fit(const Eigen::MatrixXf& X, const std::vector
   return report_;
 }
 
-const TrainingReport& LinearSVM::fitInPlace(const Eigen::MatrixXf& X, const std::vector<Eigen::Index>& columns,
-                                            const std::vector<int>& labels) {
-  // liblinear's label order: first occurrence, except that -1 then +1 becomes +1, -1.
+namespace {
+// liblinear's label order: first occurrence, except that -1 then +1 becomes +1, -1; and
+// each label's index in it.
+std::vector<int> labelOrder(const std::vector<int>& labels, std::vector<int>& y) {
   std::vector<int> order;
   for (const int l : labels)
     if (std::find(order.begin(), order.end(), l) == order.end()) order.push_back(l);
   if (order.size() == 2 && order[0] == -1 && order[1] == 1) std::swap(order[0], order[1]);
-  std::vector<int> y(labels.size());
+  y.resize(labels.size());
   for (std::size_t i = 0; i < labels.size(); ++i)
     y[i] = static_cast<int>(std::find(order.begin(), order.end(), labels[i]) - order.begin());
+  return order;
+}
+
+DualCDParams dualParams(const LinearSVMParams& p) {
   DualCDParams dp;
-  dp.C = params_.C;
-  dp.eps = params_.eps > 0 ? params_.eps : defaultLinearEps(params_.solver);
-  dp.hinge = params_.solver == LinearSolver::L2R_L1LOSS_SVC_DUAL;
-  dp.bias = params_.bias;
-  dp.seed = params_.rand_seed;
-  dp.threads = params_.threads;
+  dp.C = p.C;
+  dp.eps = p.eps > 0 ? p.eps : defaultLinearEps(p.solver);
+  dp.hinge = p.solver == LinearSolver::L2R_L1LOSS_SVC_DUAL;
+  dp.bias = p.bias;
+  dp.seed = p.rand_seed;
+  dp.threads = p.threads;
+  return dp;
+}
+}  // namespace
+
+const TrainingReport& LinearSVM::fitInPlace(const Eigen::MatrixXf& X, const std::vector<Eigen::Index>& columns,
+                                            const std::vector<int>& labels) {
+  std::vector<int> y;
+  const std::vector<int> order = labelOrder(labels, y);
+  DualCDParams dp = dualParams(params_);
   dp.order = params_.implementation == LinearImplementation::InPlace ? DualCDOrder::Liblinear : DualCDOrder::PerClass;
   std::vector<DualCDStats> stats;
+  Eigen::MatrixXd W = trainDualCD(X, columns, y, static_cast<int>(order.size()), dp, &stats);
+  return finishDual(std::move(W), order, static_cast<int>(X.rows()), stats, dp.max_iter);
+}
+
+const TrainingReport& LinearSVM::fitBlocks(SampleBlocks& blocks, const std::vector<int>& labels) {
+  if (params_.solver != LinearSolver::L2R_L2LOSS_SVC_DUAL && params_.solver != LinearSolver::L2R_L1LOSS_SVC_DUAL)
+    throw std::invalid_argument("LinearSVM::fitBlocks: out of core solves -s 1 and -s 3 only, not -s " +
+                                std::to_string(static_cast<int>(params_.solver)));
+  const std::vector<int> classes = detail::distinctLabels(labels);
+  if (classes.size() < 2)
+    throw std::invalid_argument("LinearSVM::fitBlocks: need at least two classes, got " + std::to_string(classes.size()));
+  std::vector<int> y;
+  const std::vector<int> order = labelOrder(labels, y);
+  const DualCDParams dp = dualParams(params_);
+  std::vector<DualCDStats> stats;
+  Eigen::MatrixXd W = trainDualCDBlocked(blocks, y, static_cast<int>(order.size()), dp, &stats);
+  params_.implementation = LinearImplementation::OutOfCore;
+  return finishDual(std::move(W), order, static_cast<int>(blocks.dim()), stats, dp.max_iter);
+}
+
+const TrainingReport& LinearSVM::finishDual(Eigen::MatrixXd W, const std::vector<int>& order, int dim,
+                                            const std::vector<DualCDStats>& stats, int max_iter) {
   LinearSVMModel m;
-  m.W = trainDualCD(X, columns, y, static_cast<int>(order.size()), dp, &stats);
+  m.W = std::move(W);
   m.labels = order;
   m.bias = params_.bias;
-  m.dim = static_cast<int>(X.rows());
+  m.dim = dim;
   std::string log;
   for (std::size_t c = 0; c < stats.size(); ++c) {
     char line[160];
@@ -157,7 +200,7 @@ const TrainingReport& LinearSVM::fitInPlace(const Eigen::MatrixXf& X, const std:
     log += line;
     if (!stats[c].converged)
       log += "WARNING: class " + std::to_string(c) + ": reaching max number of iterations (" +
-             std::to_string(dp.max_iter) + ")\n";
+             std::to_string(max_iter) + ")\n";
   }
   if (params_.verbose) std::fputs(log.c_str(), stderr);
   TrainingReport report;

@@ -516,6 +516,29 @@ void ObjectClassifier::fitDesign(const Eigen::MatrixXf& D, const std::vector<int
   fitLinear(D, &cols, y);
 }
 
+void ObjectClassifier::prepareDesign(const std::vector<std::string>& descriptors) {
+  if (!fixedDesign(descriptors))
+    throw std::logic_error("classifier: the design matrix of these descriptors depends on the training frames");
+  useDescriptors(descriptors);
+  scalers_.clear();
+}
+
+void ObjectClassifier::fitBlocks(learning::SampleBlocks& blocks, const std::vector<std::string>& descriptors,
+                                 const std::vector<std::string>& labels) {
+  prepareDesign(descriptors);
+  if (static_cast<std::size_t>(blocks.start(blocks.blocks())) != labels.size())
+    throw std::invalid_argument("classifier: " + std::to_string(blocks.start(blocks.blocks())) + " frames but " +
+                                std::to_string(labels.size()) + " labels");
+  std::vector<int> y;
+  setClasses(labels, y);
+  learning::LinearSVMParams lp = params_.linear;
+  if (lp.threads == 0) lp.threads = params_.threads;
+  lp.implementation = learning::LinearImplementation::OutOfCore;
+  linear_ = learning::LinearSVM(lp);
+  const auto& rep = linear_.fitBlocks(blocks, y);
+  for (const auto& w : rep.warnings) notes_.push_back("linear svm (out-of-core): " + w);
+}
+
 Eigen::MatrixXd ObjectClassifier::scoresDesign(const Eigen::MatrixXf& D, const std::vector<int>& columns) const {
   if (!isFitted()) throw std::logic_error("classifier: not trained");
   if (usesKernel()) throw std::logic_error("classifier: an RBF classifier has no fixed design matrix");

@@ -225,6 +225,32 @@ FeatureStore FeatureStoreReader::load(const std::vector<std::string>& descriptor
   return s;
 }
 
+Eigen::Index FeatureStoreReader::dim(const std::string& d) const {
+  if (std::find(descriptors_.begin(), descriptors_.end(), d) == descriptors_.end())
+    throw std::invalid_argument(path() + ": the feature store has no descriptor \"" + d + "\"");
+  const auto n = static_cast<long>(metadata_.frames.size());
+  return static_cast<Eigen::Index>(
+      archive_.matrixInfo(kFeaturesPrefix + d, io::ModelArchive::EntryKind::MatrixF32, n, -1).shape[1]);
+}
+
+void FeatureStoreReader::readRows(const std::string& d, long first, long count, Eigen::MatrixXf& out) const {
+  const Eigen::Index k = dim(d);
+  const auto n = static_cast<long>(metadata_.frames.size());
+  if (first < 0 || count < 0 || first + count > n)
+    throw std::invalid_argument(path() + ": frames " + std::to_string(first) + " + " + std::to_string(count) +
+                                " are outside the store's " + std::to_string(n));
+  out.resize(k, count);  // n x dim row-major in the file: the memory of dim x n column-major
+  archive_.readMatrixRows(kFeaturesPrefix + d, n, static_cast<long>(k), first, count, out.data());
+}
+
+void FeatureStoreReader::verify(const std::string& d, long rows_per_read) const {
+  const Eigen::Index k = dim(d);
+  const auto n = static_cast<long>(metadata_.frames.size());
+  const long r = std::max(1L, std::min(rows_per_read, std::max(n, 1L)));
+  std::vector<float> buffer(static_cast<std::size_t>(r) * static_cast<std::size_t>(k));
+  archive_.verifyMatrix(kFeaturesPrefix + d, n, static_cast<long>(k), r, buffer.data());
+}
+
 void FeatureStore::exportLibsvm(const std::string& path, const std::vector<std::string>& descriptors,
                                 bool instance_labels) const {
   for (const auto& d : descriptors)

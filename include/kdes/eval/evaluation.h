@@ -39,6 +39,14 @@ struct EvaluationOptions {
   int only_split = 0;
   /// \brief Progress messages (none when empty).
   std::function<void(const std::string&)> log;
+  /// \brief Out of core: when set, every method trains and scores from this store FILE in
+  /// blocks of `block_rows` store rows (pipeline::StoreDesignBlocks; the linear SVM by
+  /// LinearSVM::fitBlocks), and the store passed to evaluate() needs only its frames (no
+  /// features). Every method must have a fixed design (ObjectClassifier::fixedDesign: no
+  /// covariance block, no automatic block weights, no late fusion). The reader must
+  /// outlive the call; its descriptors should have been verified (FeatureStoreReader::verify).
+  const pipeline::FeatureStoreReader* blocks_from = nullptr;
+  long block_rows = 0;  ///< with blocks_from: store rows per block, >= 1
 };
 
 /// \brief The results of one method (one descriptor, or the combination) over the splits.
@@ -89,6 +97,12 @@ struct EvaluationReport {
   int only_split = 0;
   /// \brief only_split: the protocol's split count; 0 otherwise.
   int split_count = 0;
+  /// \brief Out of core (EvaluationOptions::blocks_from): store rows per block, and the
+  /// blocks of the store's rows; 0 for the in-memory path. toJson writes them as
+  /// "training" (with memory_budget) only when out of core.
+  long block_rows = 0;
+  std::size_t row_blocks = 0;
+  std::uint64_t memory_budget = 0;  ///< the budget the run was planned for (0: not recorded)
 };
 
 /// \brief Trains and tests every method under options.protocol.

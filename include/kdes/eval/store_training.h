@@ -16,6 +16,7 @@
 // Messages name the options as kdes_train's flags do ("--block-weights: ...").
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,10 @@ struct StoreTrainingOptions {
   /// \brief Where trainStoreModel saves the recogniser; empty: nowhere with a protocol (no model is
   /// trained), <features folder>/model.h5 without one.
   std::string model_path;
+  /// \brief The memory budget (--memory-limit; eval/memory_budget.h): "512M", "4G", bytes, or
+  /// "auto"/empty (80 % of the available memory). When the in-memory path's estimate
+  /// exceeds it, the run trains and scores out of core, from the store in row blocks.
+  std::string memory_limit;
   std::function<void(const std::string&)> log;  ///< evaluation progress
   std::function<void(const std::string&)>
       notice;  ///< what a model's training chose (weights, combination)
@@ -66,18 +71,34 @@ struct StoreTraining {
   std::string store_path;                 ///< features.h5
   std::string codebooks_path;             ///< codebooks.h5 beside it
   std::vector<std::string> descriptors;   ///< the chosen ones, canonical order
-  pipeline::FeatureStore store;           ///< with only the chosen descriptors' matrices
+  pipeline::FeatureStore store;           ///< with only the chosen descriptors' matrices (in memory)
   pipeline::ClassifierParams classifier;  ///< as evaluateStore and trainStoreModel use it
   std::string model_path;                 ///< where trainStoreModel saves ("" : no model)
+  std::uint64_t memory_budget = 0;        ///< the budget in bytes (given or auto)
+  std::uint64_t in_memory_bytes = 0;      ///< what the in-memory path needs (estimate)
+  /// \brief Out of core: the open store file (its descriptors verified), store rows per
+  /// block and the blocks; `store` then holds the frames only. Null: in memory.
+  std::shared_ptr<const pipeline::FeatureStoreReader> blocks_from;
+  long block_rows = 0;
+  std::size_t row_blocks = 0;
+  /// \brief Which path, for the user: "training in memory (1.2 GiB of a 19 GiB budget)" or
+  /// "training out of core: 37 row blocks of 1,000 rows (budget 512 MiB; in memory: 4.1 GiB)".
+  std::string training_path;
 };
 
 /// \brief Opens the store (archive, frames, failures and configuration checked before the options
-/// are checked against it), then reads only the chosen descriptors' matrices.
+/// are checked against it), estimates the in-memory path's memory (memory_budget.h) and,
+/// when it fits options.memory_limit, reads only the chosen descriptors' matrices; otherwise
+/// plans the out-of-core path (row blocks sized to the budget) and verifies the chosen
+/// descriptors' checksums in a streamed pass.
 /// \param options the run's options; `features` names the store.
 /// \return the opened run.
 /// \throws OptionError for a malformed descriptor list or block weights (or block weight grid).
 /// \throws std::exception (naming the
-/// file) for a missing or unreadable store, a descriptor it lacks, or no configuration.
+/// file) for a missing or unreadable store, a descriptor it lacks, or no configuration;
+/// std::invalid_argument when out of core is needed but the budget is too small for one row
+/// block (naming the minimum) or a method has no fixed design (covariance, automatic block
+/// weights, late fusion); OptionError for a malformed --memory-limit.
 StoreTraining openStoreTraining(const StoreTrainingOptions& options);
 /// \brief The same from a store already in memory (it must hold the chosen descriptors; the others
 /// are dropped).

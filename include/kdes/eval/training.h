@@ -43,4 +43,14 @@ struct TrainOptions {
 pipeline::Recognizer trainRecognizer(pipeline::FeatureStore& store, const std::string& codebooks_path,
                                      const TrainOptions& options);
 
+/// \brief The same recogniser trained out of core: from the store FILE in blocks of
+/// `block_rows` store rows (pipeline::StoreDesignBlocks, LinearSVM::fitBlocks; the model
+/// records the implementation "out-of-core"). Only for a fixed design (no covariance block,
+/// automatic block weights or late fusion). The reader's descriptors should have been
+/// verified (FeatureStoreReader::verify).
+/// \throws std::invalid_argument as trainRecognizer(), for a design that is not fixed, or
+///         block_rows < 1.
+pipeline::Recognizer trainRecognizerBlocks(const pipeline::FeatureStoreReader& reader, long block_rows,
+                                           const std::string& codebooks_path, const TrainOptions& options);
+
 }  // namespace kdes::eval

@@ -88,6 +88,19 @@ class ArchiveReader {
   /// \throws ModelFileError MissingEntry, WrongType, WrongShape, ChecksumMismatch
   /// (NotModelFile when HDF5 cannot read it).
   void readMatrix(const std::string& name, float* out, long rows, long cols) const;
+  /// \brief Reads the rows [first, first + count) of the matrix_f32 entry `name` (of exactly
+  /// rows x cols) into `out` (count * cols floats, row-major as stored), one HDF5 hyperslab.
+  /// A part of an entry cannot be checked against the entry's checksum: a reader of row
+  /// blocks calls verifyMatrix() once (a streamed pass) before it trusts them.
+  /// \throws std::invalid_argument for a negative shape or a range outside the rows;
+  /// ModelFileError MissingEntry, WrongType, WrongShape (NotModelFile when HDF5 cannot read it).
+  void readMatrixRows(const std::string& name, long rows, long cols, long first, long count, float* out) const;
+  /// \brief Streams the whole matrix_f32 entry `name` (exactly rows x cols) through `buffer`
+  /// (rows_per_read * cols floats) in row order and checks its checksum, as readMatrix()
+  /// does, holding only rows_per_read rows at a time.
+  /// \throws std::invalid_argument for a negative shape or rows_per_read < 1; ModelFileError
+  /// as readMatrix() (ChecksumMismatch naming the entry).
+  void verifyMatrix(const std::string& name, long rows, long cols, long rows_per_read, float* buffer) const;
 
  private:
   struct File;  // the open HDF5 file

@@ -41,6 +41,9 @@
 
 namespace kdes::learning {
 
+class SampleBlocks;
+struct DualCDStats;
+
 /// \brief liblinear's classification solvers, numbered as its -s option.
 enum class LinearSolver : int {
   L2R_LR = 0,               ///< L2-regularised logistic regression (primal)
@@ -58,9 +61,13 @@ enum class LinearImplementation : int {
   Liblinear = 0,  ///< liblinear itself ("liblinear")
   InPlace = 1,    ///< kdes's dual coordinate descent on the float matrix, liblinear's orders ("in-place")
   InPlaceParallel = 2,  ///< the same, per-class orders, classes in parallel ("in-place-parallel")
+  /// Dual coordinate descent over blocks of samples read as it goes ("out-of-core";
+  /// LinearSVM::fitBlocks, learning/blocked_dual_cd_svm.h): chosen by a memory budget, not
+  /// by fit().
+  OutOfCore = 3,
 };
 /// \brief The name of an implementation as model files and the CLI spell it.
-/// \return "liblinear", "in-place" or "in-place-parallel".
+/// \return "liblinear", "in-place", "in-place-parallel" or "out-of-core".
 /// \throws std::invalid_argument for a value outside the enum.
 std::string linearImplementationName(LinearImplementation impl);
 /// \brief The inverse of linearImplementationName().
@@ -128,6 +135,15 @@ class LinearSVM {
   const TrainingReport& fit(const Eigen::MatrixXf& X, const std::vector<Eigen::Index>& columns,
                             const std::vector<int>& labels);
 
+  /// \brief Trains on samples delivered block by block (a design matrix that does not fit in
+  /// memory): the problem of -s 1 or -s 3 by trainDualCDBlocked (learning/blocked_dual_cd_svm.h,
+  /// its own seeded orders, classes in parallel on `threads`); the implementation becomes
+  /// OutOfCore (so the model file records "out-of-core"). Labels and their order as fit().
+  /// \param blocks  the samples; labels[i] is sample i's.
+  /// \throws std::invalid_argument for the Liblinear implementation's other solvers (only -s 1
+  ///         and -s 3), mismatched sizes, a single class, or what trainDualCDBlocked rejects.
+  const TrainingReport& fitBlocks(SampleBlocks& blocks, const std::vector<int>& labels);
+
   /// \brief Whether a model is installed (by fit() or setModel()).
   bool isFitted() const { return !model_.labels.empty(); }
   /// \brief The learned model. \throws std::logic_error when not fitted.
@@ -158,6 +174,9 @@ class LinearSVM {
  private:
   const TrainingReport& fitInPlace(const Eigen::MatrixXf& X, const std::vector<Eigen::Index>& columns,
                                    const std::vector<int>& labels);
+  /// Installs W (trained on classes in `order`) and the report of the dual solver's stats.
+  const TrainingReport& finishDual(Eigen::MatrixXd W, const std::vector<int>& order, int dim,
+                                   const std::vector<DualCDStats>& stats, int max_iter);
 
   LinearSVMParams params_;
   LinearSVMModel model_;

@@ -45,6 +45,7 @@
 
 #include "kdes/io/model_archive.h"
 #include "kdes/learning/feature_scaler.h"
+#include "kdes/learning/blocked_dual_cd_svm.h"
 #include "kdes/learning/kernel_svm.h"
 #include "kdes/learning/linear_svm.h"
 
@@ -127,6 +128,19 @@ class ObjectClassifier {
   /// \brief predict() of the frames D.col(columns[i]) of a takeDesign() matrix.
   std::vector<std::string> predictDesign(const Eigen::MatrixXf& D, const std::vector<int>& columns) const;
 
+  // ---- out of core: the design matrix in blocks of frames (store_design_blocks.h) ----
+  /// \brief Makes designMatrix() usable before training, for a design that does not depend on
+  /// the training frames (fixedDesign(descriptors)): sets the blocks and their weights.
+  /// \throws std::logic_error unless fixedDesign(descriptors).
+  void prepareDesign(const std::vector<std::string>& descriptors);
+  /// \brief Trains the linear SVM on design columns delivered block by block (a design matrix
+  /// that does not fit in memory; learning::LinearSVM::fitBlocks): labels[i] is sample i's.
+  /// The blocks must hold designMatrix() columns of `descriptors` (after prepareDesign()).
+  /// \throws std::logic_error unless fixedDesign(descriptors); std::invalid_argument for
+  ///         mismatched label counts, fewer than two classes, or what fitBlocks rejects.
+  void fitBlocks(learning::SampleBlocks& blocks, const std::vector<std::string>& descriptors,
+                 const std::vector<std::string>& labels);
+
   /// \brief The class names, in the row order of scores().
   const std::vector<std::string>& classes() const { return classes_; }
   /// \brief The blocks used, in design-matrix order.
@@ -143,7 +157,7 @@ class ObjectClassifier {
   const std::map<std::string, double>& blockWeights() const { return weights_; }
   /// \brief The matrix the SVM sees (one column per frame): per block the power transform (EMK)
   /// or standardisation (covariance), the block normalisation and the block weight,
-  /// blocks stacked in descriptors() order. Needs a fitted classifier.
+  /// blocks stacked in descriptors() order. Needs a fitted classifier (or prepareDesign()).
   Eigen::MatrixXf designMatrix(const FeatureSet& X) const { return design(X); }
 
   /// \brief Writes the trained classifier (parameters, scalers, SVMs, weights) into `group`.

@@ -93,6 +93,19 @@ class FeatureStoreReader {
   /// file and the entry). A name the file does not hold is std::invalid_argument naming it
   /// and listing what the store has, thrown before any matrix is read.
   FeatureStore load(const std::vector<std::string>& descriptors = {}) const;
+  /// \brief The dimension of descriptor `d` (its entry's columns).
+  /// \throws std::invalid_argument when the file does not hold it.
+  Eigen::Index dim(const std::string& d) const;
+  /// \brief The frames (store rows) [first, first + count) of descriptor `d` as the columns of
+  /// `out` (resized to dim(d) x count), one HDF5 read. Not checked against the entry's
+  /// checksum (a part cannot be): call verify() once before trusting row reads.
+  /// \throws std::invalid_argument for an unknown descriptor or rows outside the store;
+  ///         io::ModelFileError naming the file.
+  void readRows(const std::string& d, long first, long count, Eigen::MatrixXf& out) const;
+  /// \brief Streams descriptor `d`'s whole entry in reads of `rows_per_read` frames and checks
+  /// its checksum (io::ModelFileError ChecksumMismatch naming the file and entry); holds
+  /// rows_per_read x dim(d) floats at a time.
+  void verify(const std::string& d, long rows_per_read) const;
 
  private:
   io::ArchiveReader archive_;
