@@ -155,13 +155,14 @@ StoreTraining openStoreTraining(const StoreTrainingOptions& options) {
   }
   const std::uint64_t budget = limit > 0 ? limit : autoMemoryBudget();
   const std::uint64_t need = inMemoryTrainingBytes(meta.size(), dims, classes, with_model);
-  const std::string budget_text = formatBytes(budget) + (limit > 0 ? "" : " (auto: 80 % of the available memory)");
+  const std::string budget_text = formatBytes(budget) + (limit > 0 ? "" : ", auto: 80 % of MemAvailable");
   if (need <= budget || meta.size() == 0) {
     pipeline::FeatureStore store = reader->load(chosen);  // every run uses only these
     StoreTraining run = settle(std::move(store), store_path.string(), std::move(chosen), options);
     run.memory_budget = budget;
     run.in_memory_bytes = need;
-    run.training_path = "training in memory (" + formatBytes(need) + " of a " + budget_text + " budget)";
+    run.training_path = "training in memory (" + formatBytes(need) + " of a " + formatBytes(budget) + " budget" +
+                        (limit > 0 ? "" : ", auto: 80 % of MemAvailable") + ")";
     return run;
   }
   // Out of core: every method must have a fixed design matrix.
@@ -172,7 +173,7 @@ StoreTraining openStoreTraining(const StoreTrainingOptions& options) {
       if (!probe.fixedDesign(m))
         throw std::invalid_argument(
             store_path.string() + ": the run needs about " + formatBytes(need) + " in memory, more than the " +
-            "--memory-limit budget of " + budget_text + ", and out of core trains only linear SVMs on fixed design " +
+            "--memory-limit budget (" + budget_text + "), and out of core trains only linear SVMs on fixed design " +
             "matrices: not a covariance block, --block-weights auto or --combination late-fusion (raise " +
             "--memory-limit or choose fewer descriptors)");
   }

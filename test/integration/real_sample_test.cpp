@@ -12,6 +12,7 @@
 #include <string>
 
 #include "kdes/eval/evaluation.h"
+#include "kdes/eval/store_training.h"
 #include "kdes/frames/dataset.h"
 #include "kdes/pipeline/config.h"
 #include "kdes/pipeline/descriptor_set.h"
@@ -70,6 +71,7 @@ class RealSample : public ::testing::Test {
     const auto sum = pipeline::runExtraction(ds, [&](const frames::RGBDFrame& f) { return fx(f); }, eo);
     frames_ = static_cast<int>(ds.size());
     failed_ = sum.failed_total;
+    store_path_ = sum.store_path;
     store_ = new pipeline::FeatureStore(pipeline::FeatureStore::load(sum.store_path));
   }
   static void TearDownTestSuite() {
@@ -106,10 +108,12 @@ class RealSample : public ::testing::Test {
 
   static test::TempDir* tmp_;
   static pipeline::FeatureStore* store_;
+  static std::string store_path_;
   static int frames_, failed_;
 };
 test::TempDir* RealSample::tmp_ = nullptr;
 pipeline::FeatureStore* RealSample::store_ = nullptr;
+std::string RealSample::store_path_;
 int RealSample::frames_ = 0;
 int RealSample::failed_ = 0;
 
@@ -188,4 +192,35 @@ TEST_F(RealSample, AutoBlockWeightsFavourSpin) {
   EXPECT_GT(w.at("spin"), std::min({w.at("depth-gradient"), w.at("depth-lbp"), w.at("size")}));
   EXPECT_GE(weighted, equal - kMaxAutoLoss);
   EXPECT_GE(weighted, kMinJoint);
+}
+
+// kdes_train's out-of-core path (--memory-limit below the in-memory estimate: the store
+// read in row blocks, eval/memory_budget.h) reaches the in-memory answer: every method's
+// correct test images within one of the in-memory path's (issue 14), and it says so.
+TEST_F(RealSample, OutOfCoreTrainingMatchesTheInMemoryPath) {
+  auto run = [&](const std::string& limit, std::string& path) {
+    eval::StoreTrainingOptions o;
+    o.features = store_path_;
+    o.protocol = "instance-lso";
+    o.descriptors = kDepth;
+    o.combine = true;
+    o.threads = 2;
+    o.memory_limit = limit;
+    eval::StoreTraining st = eval::openStoreTraining(o);
+    path = st.training_path;
+    std::map<std::string, int> out;
+    for (const auto& r : eval::evaluateStore(st).results) out[r.name] = r.confusion.counts.trace();
+    return out;
+  };
+  std::string mem_path, ooc_path;
+  const auto mem = run("4G", mem_path);
+  const auto ooc = run("3M", ooc_path);  // 12 MiB of features: about 30 frames per block
+  EXPECT_EQ(mem_path.rfind("training in memory (", 0), 0u) << mem_path;
+  EXPECT_EQ(ooc_path.rfind("training out of core: ", 0), 0u) << ooc_path;
+  std::cout << "  " << ooc_path << "\n";
+  ASSERT_EQ(mem.size(), 5u);
+  for (const auto& [name, c] : mem) {
+    std::cout << "  " << name << ": in memory " << c << ", out of core " << ooc.at(name) << " correct\n";
+    EXPECT_LE(std::abs(ooc.at(name) - c), 1) << name;
+  }
 }
