@@ -4,7 +4,8 @@
 // blocks): a budget the estimate fits keeps today's path; a small one trains out of core
 // with the in-memory accuracy (within one test image per method) and says so (stderr, JSON);
 // the same JSON for 1 and 2 threads; too small a budget and a store whose rows do not match
-// its frames are exit 2 with the reason, nothing written; --memory-limit parsing.
+// its frames are exit 2 with the reason, nothing written; a flipped byte is a checksum
+// mismatch before training; --memory-limit parsing.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -217,4 +218,25 @@ TEST_F(OutOfCore, AStoreWhoseRowsDoNotMatchItsFramesIsAClearError) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find((dir / "features.h5").string()), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(j));
+}
+
+// Row reads are not checksummed one by one: the out-of-core path verifies each chosen
+// descriptor in one streamed pass first, so a flipped byte is the same error as in memory.
+TEST_F(OutOfCore, AFlippedByteIsAChecksumMismatchBeforeTraining) {
+  const fs::path file = store_dir_ / "features.h5";
+  const pipeline::FeatureStore s = pipeline::FeatureStore::load(file.string());
+  const Eigen::MatrixXf& m = s.features.at("spin");
+  const std::string needle(reinterpret_cast<const char*>(m.data() + 5 * m.rows()), 16);  // frame 5's first values
+  std::string bytes = test::readAll(file);
+  const auto pos = bytes.find(needle);
+  ASSERT_NE(pos, std::string::npos);
+  bytes[pos + 2] = static_cast<char>(bytes[pos + 2] ^ 0x04);
+  std::ofstream(file, std::ios::binary | std::ios::trunc) << bytes;
+  try {
+    open("40K");
+    ADD_FAILURE() << "no error";
+  } catch (const io::ModelFileError& e) {
+    EXPECT_EQ(e.kind(), io::ModelFileError::Kind::ChecksumMismatch) << e.what();
+    EXPECT_NE(std::string(e.what()).find("features/spin"), std::string::npos) << e.what();
+  }
 }
