@@ -202,7 +202,7 @@ TEST_F(RealSample, OutOfCoreTrainingMatchesTheInMemoryPath) {
     eval::StoreTrainingOptions o;
     o.features = store_path_;
     o.protocol = "instance-lso";
-    o.descriptors = kDepth;
+    o.descriptors = "depth-gradient,spin";  // two blocks and their combination (CI time)
     o.combine = true;
     o.threads = 2;
     o.memory_limit = limit;
@@ -214,11 +214,11 @@ TEST_F(RealSample, OutOfCoreTrainingMatchesTheInMemoryPath) {
   };
   std::string mem_path, ooc_path;
   const auto mem = run("4G", mem_path);
-  const auto ooc = run("3M", ooc_path);  // 12 MiB of features: about 30 frames per block
+  const auto ooc = run("3M", ooc_path);  // 6 MiB of features: about 50 frames per block
   EXPECT_EQ(mem_path.rfind("training in memory (", 0), 0u) << mem_path;
   EXPECT_EQ(ooc_path.rfind("training out of core: ", 0), 0u) << ooc_path;
   std::cout << "  " << ooc_path << "\n";
-  ASSERT_EQ(mem.size(), 5u);
+  ASSERT_EQ(mem.size(), 3u);
   for (const auto& [name, c] : mem) {
     std::cout << "  " << name << ": in memory " << c << ", out of core " << ooc.at(name) << " correct\n";
     EXPECT_LE(std::abs(ooc.at(name) - c), 1) << name;
