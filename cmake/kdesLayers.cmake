@@ -54,4 +54,10 @@ function(kdes_link_layers target)
     # Linking an OBJECT library directly adds its objects and usage requirements.
     target_link_libraries(${target} PRIVATE kdes_${layer})
   endforeach()
+  # eval reads .pcd files through the module libkdes_pcd.so (src/pcd_reader): a binary with
+  # eval's objects finds it on its build RUNPATH (dlopen by name searches it).
+  if("eval" IN_LIST layers AND TARGET kdes_pcd)
+    add_dependencies(${target} kdes_pcd)
+    set_property(TARGET ${target} APPEND PROPERTY BUILD_RPATH $<TARGET_FILE_DIR:kdes_pcd>)
+  endif()
 endfunction()

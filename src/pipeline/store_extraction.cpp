@@ -32,6 +32,7 @@ namespace {
 // Whether two files hold the same bytes (false when either is missing or unreadable).
 bool sameFileContents(const fs::path& a, const fs::path& b) {
   std::error_code ec;
+  if (fs::equivalent(a, b, ec)) return true;  // one file (the hard link placed by an earlier run)
   const auto size = fs::file_size(a, ec);
   if (ec || fs::file_size(b, ec) != size || ec) return false;
   std::ifstream fa(a, std::ios::binary), fb(b, std::ios::binary);
