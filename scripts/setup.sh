@@ -8,7 +8,7 @@ PACKAGES=(
   cmake make g++ pkg-config ca-certificates ccache
   libeigen3-dev libpcl-dev libflann-dev libopencv-dev
   libsvm-dev liblinear-dev libopenblas-dev
-  libhdf5-dev nlohmann-json3-dev libcli11-dev libyaml-dev libxxhash-dev
+  libhdf5-dev nlohmann-json3-dev libcli11-dev libyaml-dev libxxhash-dev libpng-dev
   libgtest-dev libbenchmark-dev
   liblinear-tools libsvm-tools   # tests compare the wrappers with the libraries' own tools
   pybind11-dev python3-pybind11 python3-dev   # the kdes Python module (python/)
