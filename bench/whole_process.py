@@ -61,7 +61,10 @@ def loop_seconds(output, frames):
 
 def frame_list(store, data, out):
     """The store's frames (frames/name) as depth, mask and _loc.txt paths for the peer."""
-    import h5py  # python3-h5py
+    try:
+        import h5py
+    except ImportError:
+        sys.exit("bench/whole_process.py reads the store's frame names with h5py: apt-get install python3-h5py")
     with h5py.File(store, "r") as f:
         names = json.loads(f["frames/name"][()].decode())  # a JSON array (docs/feature_store.md)
     lines = []
