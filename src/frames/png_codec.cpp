@@ -3,11 +3,15 @@
 #include <png.h>
 
 #include <csetjmp>
+#include <cstdint>
 #include <cstring>
 #include <stdexcept>
 
 namespace kdes::frames {
 namespace {
+
+constexpr png_uint_32 kMaxSide = 16384;
+constexpr std::uint64_t kMaxDecodedBytes = 256ull << 20;
 
 struct MemoryReader {
   const unsigned char* data;
@@ -75,6 +79,11 @@ cv::Mat decodePng(const std::vector<unsigned char>& bytes, std::string* error) {
   int bit_depth = 0, color_type = 0;
   png_get_IHDR(png, info, &width, &height, &bit_depth, &color_type, nullptr, nullptr, nullptr);
   if (width == 0 || height == 0) png_error(png, "image has zero width or height");
+  // Frames are crops of 640 x 480 images; a header claiming gigapixels is refused before
+  // anything is allocated (at most 16384 x 16384 and 256 MiB decoded).
+  if (width > kMaxSide || height > kMaxSide ||
+      static_cast<std::uint64_t>(width) * height * 8 > kMaxDecodedBytes)
+    png_error(png, "image too large");
   if (color_type == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
   if (color_type == PNG_COLOR_TYPE_GRAY && bit_depth < 8) png_set_expand_gray_1_2_4_to_8(png);
   // A tRNS chunk becomes alpha on colour and palette images; OpenCV ignores it on grey ones.

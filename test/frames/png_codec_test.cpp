@@ -4,6 +4,7 @@
 // exactly (type, size and every byte); the real frames of the shared sample too.
 #include <gtest/gtest.h>
 #include <png.h>
+#include <zlib.h>
 
 #include <filesystem>
 #include <fstream>
@@ -141,6 +142,16 @@ TEST(PngCodec, BadBytesAreReportedNotDecoded) {
   std::vector<unsigned char> truncated(bytes.begin(), bytes.begin() + static_cast<long>(bytes.size() / 2));
   EXPECT_TRUE(decodePng(truncated, &error).empty());
   EXPECT_FALSE(error.empty());
+  // A header claiming 20000 x 20000 is refused before anything is allocated.
+  std::vector<unsigned char> huge = encodePng(cv::Mat(1, 1, CV_8UC1, cv::Scalar(7)));
+  const unsigned char side[4] = {0x00, 0x00, 0x4E, 0x20};  // 20000, big-endian
+  std::copy(side, side + 4, huge.begin() + 16);             // IHDR width
+  std::copy(side, side + 4, huge.begin() + 20);             // IHDR height
+  const std::uint32_t crc = static_cast<std::uint32_t>(::crc32(0, huge.data() + 12, 17));  // "IHDR" + 13 bytes
+  for (int i = 0; i < 4; ++i) huge[29 + static_cast<std::size_t>(i)] = static_cast<unsigned char>(crc >> (24 - 8 * i));
+  error.clear();
+  EXPECT_TRUE(decodePng(huge, &error).empty());
+  EXPECT_EQ(error, "image too large");
   bytes[bytes.size() / 2] ^= 0xFF;  // a flipped byte in the image data: its CRC fails
   error.clear();
   EXPECT_TRUE(decodePng(bytes, &error).empty());

@@ -24,7 +24,8 @@
 namespace kdes::frames {
 
 /// \brief Decodes a PNG held in memory. An empty result and a message in `error` if the
-/// bytes are not a PNG or libpng rejects them (bad CRC, truncated data, ...).
+/// bytes are not a PNG, libpng rejects them (bad CRC, truncated data, ...) or the image is
+/// larger than a frame can be (over 16384 pixels a side or 256 MiB decoded).
 cv::Mat decodePng(const std::vector<unsigned char>& bytes, std::string* error = nullptr);
 
 /// \brief Encodes an 8- or 16-bit image of 1, 3 (BGR) or 4 (BGRA) channels as PNG
