@@ -2,9 +2,12 @@
 
 #include <dlfcn.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <mutex>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace kdes::eval::detail {
 namespace {
@@ -16,9 +19,28 @@ struct Module {
   std::string error;
 };
 
-// The module is looked for next to the object holding this code (libkdes.so, or a test
-// binary), then by name on the usual library path (LD_LIBRARY_PATH, the RUNPATH of the
-// caller, the system). Loaded once per process and never unloaded.
+// The library search path of the program itself (LD_LIBRARY_PATH, its RUNPATH, ...), from
+// dlinfo: dlopen by name searches the RUNPATH of its caller, which is not the program when
+// a sanitizer's runtime intercepts dlopen.
+std::vector<std::string> programSearchPath() {
+  std::vector<std::string> dirs;
+  void* program = dlopen(nullptr, RTLD_NOW);
+  if (!program) return dirs;
+  Dl_serinfo size{};
+  if (dlinfo(program, RTLD_DI_SERINFOSIZE, &size) == 0 && size.dls_size >= sizeof(Dl_serinfo)) {
+    std::vector<unsigned char> buffer(size.dls_size);
+    auto* info = reinterpret_cast<Dl_serinfo*>(buffer.data());
+    *info = size;
+    if (dlinfo(program, RTLD_DI_SERINFOSIZE, info) == 0 && dlinfo(program, RTLD_DI_SERINFO, info) == 0)
+      for (unsigned i = 0; i < info->dls_cnt; ++i) dirs.emplace_back(info->dls_serpath[i].dls_name);
+  }
+  dlclose(program);
+  return dirs;
+}
+
+// The module is looked for at $KDES_PCD_MODULE when set, next to the object holding this
+// code (libkdes.so, or a binary linking the eval layer), in the program's library search
+// path, then by name. Loaded once per process and never unloaded.
 const Module& module() {
   static Module m;
   static std::once_flag once;
@@ -26,12 +48,16 @@ const Module& module() {
     const char* name = "libkdes_pcd.so";
     std::string tried;
     void* handle = nullptr;
+    const auto attempt = [&](const std::string& path) {
+      if (handle) return;
+      handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+      if (!handle) tried += path + " (" + dlerror() + "); ";
+    };
+    if (const char* given = std::getenv("KDES_PCD_MODULE"); given && *given) attempt(given);
     Dl_info self{};
-    if (dladdr(reinterpret_cast<void*>(&readPcdBlob), &self) != 0 && self.dli_fname != nullptr) {
-      const std::filesystem::path beside = std::filesystem::path(self.dli_fname).parent_path() / name;
-      handle = dlopen(beside.c_str(), RTLD_NOW | RTLD_LOCAL);
-      if (!handle) tried = beside.string() + " (" + dlerror() + "); ";
-    }
+    if (dladdr(reinterpret_cast<void*>(&readPcdBlob), &self) != 0 && self.dli_fname != nullptr)
+      attempt((std::filesystem::path(self.dli_fname).parent_path() / name).string());
+    for (const std::string& dir : programSearchPath()) attempt((std::filesystem::path(dir) / name).string());
     if (!handle) {
       handle = dlopen(name, RTLD_NOW | RTLD_LOCAL);
       if (!handle) tried += std::string(name) + " on the library path (" + dlerror() + ")";
