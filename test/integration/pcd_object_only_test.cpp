@@ -156,7 +156,11 @@ std::string PcdObjectOnly::whole_model_, PcdObjectOnly::object_model_, PcdObject
 // pixel both hold. Without erosion the PCD's silhouette holds background pixels (the
 // shift's band on the bottom-right side); with the default erosion of one pixel every
 // pixel it keeps is a pixel of the PNG's object (mask and depth).
-TEST_F(PcdObjectOnly, ObjectOnlyFramesOfAPngCropAndItsCloudAgree) {
+// Needs no model: a plain test, so its process does not train the fixture's two models
+// (every test is its own process under ctest).
+TEST(PcdObjectOnlyFrames, ObjectOnlyFramesOfAPngCropAndItsCloudAgree) {
+  KDES_REQUIRE_PATH(test::sharedData("rgbd-object-sample"));
+  KDES_REQUIRE_PATH(test::sharedData("rgbd-object-pcd-sample"));
   const int erosion = pipeline::PipelineConfig().object_only.erosion;
   ASSERT_EQ(erosion, 1);
   for (const auto& v : kViews) {
