@@ -46,29 +46,6 @@ std::vector<std::string> chooseDescriptors(const std::string& list,
   }
 }
 
-/// "0,0.5,1,2" -> late-fusion candidate weights: numbers >= 0, at least one > 0.
-std::vector<double> parseFusionWeightGrid(const std::string& text) {
-  std::vector<double> grid;
-  std::stringstream ss(text);
-  std::string item;
-  bool positive = false;
-  while (std::getline(ss, item, ',')) {
-    std::size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size() || !std::isfinite(v) || v < 0)
-      throw std::invalid_argument("\"" + item + "\" is not a number >= 0");
-    positive = positive || v > 0;
-    grid.push_back(v);
-  }
-  if (!positive) throw std::invalid_argument("needs a value > 0");
-  return grid;
-}
-
 /// The classifier settings of the run: the options' block weights, seed and threads, the
 /// store's power transform.
 pipeline::ClassifierParams classifierFor(const StoreTrainingOptions& o,
@@ -94,7 +71,7 @@ pipeline::ClassifierParams classifierFor(const StoreTrainingOptions& o,
   }
   if (!o.fusion_weight_grid.empty()) {
     try {
-      cp.fusion_weight_grid = parseFusionWeightGrid(o.fusion_weight_grid);
+      cp.fusion_weight_grid = pipeline::parseFusionWeightGrid(o.fusion_weight_grid);
     } catch (const std::exception& e) {
       throw OptionError(std::string("--fusion-weight-grid: ") + e.what());
     }

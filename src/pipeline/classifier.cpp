@@ -106,8 +106,12 @@ std::map<std::string, double> parseBlockWeights(const std::string& text, const s
   return out;
 }
 
-std::vector<double> parseBlockWeightGrid(const std::string& text) {
-  std::vector<double> grid;
+namespace {
+
+// Splits "a,b,c" into numbers: each item wholly a finite number at least `min` (or above
+// it when `min_allowed` is false); the message names the bad item.
+std::vector<double> parseNumberList(const std::string& text, double min, bool min_allowed) {
+  std::vector<double> out;
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
@@ -118,11 +122,25 @@ std::vector<double> parseBlockWeightGrid(const std::string& text) {
     } catch (const std::exception&) {
       used = 0;
     }
-    if (used == 0 || used != item.size() || !std::isfinite(v) || v <= 0)
-      throw std::invalid_argument("\"" + item + "\" is not a number > 0");
-    grid.push_back(v);
+    if (used == 0 || used != item.size() || !std::isfinite(v) || v < min || (!min_allowed && v == min))
+      throw std::invalid_argument("\"" + item + "\" is not a number " + (min_allowed ? ">= " : "> ") + number(min));
+    out.push_back(v);
   }
+  return out;
+}
+
+}  // namespace
+
+std::vector<double> parseBlockWeightGrid(const std::string& text) {
+  const std::vector<double> grid = parseNumberList(text, 0, false);
   if (grid.empty()) throw std::invalid_argument("empty list");
+  return grid;
+}
+
+std::vector<double> parseFusionWeightGrid(const std::string& text) {
+  const std::vector<double> grid = parseNumberList(text, 0, true);
+  if (std::none_of(grid.begin(), grid.end(), [](double v) { return v > 0; }))
+    throw std::invalid_argument("needs a value > 0");
   return grid;
 }
 

@@ -215,6 +215,9 @@ std::map<std::string, double> parseBlockWeights(const std::string& text, const s
 /// \brief "0.5,1,2" -> the candidate weights of automatic block weights; throws
 /// std::invalid_argument naming an item that is not a finite number > 0, or an empty list.
 std::vector<double> parseBlockWeightGrid(const std::string& text);
+/// \brief "0,0.5,1,2" -> late fusion's candidate weights: finite numbers >= 0, at least one
+/// > 0; throws std::invalid_argument naming a bad item.
+std::vector<double> parseFusionWeightGrid(const std::string& text);
 /// \brief "depth-gradient=1,spin=2" (the inverse of parseBlockWeights, shortest round-trip
 /// numbers).
 std::string formatBlockWeights(const std::map<std::string, double>& weights);
